@@ -1,0 +1,8 @@
+# The `tandem` command line: composes the libraries, so it lives above all of them.
+add_executable(tandem
+  tandem/main.cpp
+  tandem/model_command.cpp
+  tandem/eval_command.cpp
+  tandem/demo_command.cpp)
+target_link_libraries(tandem PRIVATE tandem::description tandem::dynamics tandem::warnings)
+target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

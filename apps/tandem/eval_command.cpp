@@ -1,0 +1,90 @@
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "tandem/dynamics/aba.hpp"
+#include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/dynamics/rnea.hpp"
+#include "tandem/dynamics/urdf.hpp"
+
+namespace tandem::cli {
+namespace {
+
+// JSON numbers at full precision, so another library can be compared to 1e-12.
+void put_matrix(const Eigen::Ref<const Eigen::MatrixXd>& m) {
+  std::printf("[");
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    std::printf(r ? ",[" : "[");
+    for (Eigen::Index c = 0; c < m.cols(); ++c) std::printf(c ? ",%.17g" : "%.17g", m(r, c));
+    std::printf("]");
+  }
+  std::printf("]");
+}
+
+void put_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::printf("[");
+  for (Eigen::Index i = 0; i < v.size(); ++i) std::printf(i ? ",%.17g" : "%.17g", v[i]);
+  std::printf("]");
+}
+
+}  // namespace
+
+int eval_command(const Args& args) {
+  if (args.size() != 1) {
+    std::cerr << "usage: tandem eval FILE.urdf < states\n";
+    return 2;
+  }
+  const auto model = dynamics::build_model_from_urdf_file(args[0]);
+  dynamics::Workspace ws(*model);
+  const int n = model->nv();
+  std::printf("{\"joints\":[");
+  for (int i = 0; i < n; ++i) std::printf(i ? ",\"%s\"" : "\"%s\"", model->joint(i).name.c_str());
+  std::printf("],\"frames\":[");
+  for (size_t f = 0; f < model->frames().size(); ++f)
+    std::printf(f ? ",\"%s\"" : "\"%s\"", model->frames()[f].name.c_str());
+  std::printf("]}\n");
+
+  Eigen::VectorXd q(n), qd(n), qdd(n), tau(n);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(std::cin, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream in(line);
+    for (Eigen::VectorXd* v : {&q, &qd, &qdd, &tau})
+      for (int i = 0; i < n; ++i)
+        if (!(in >> (*v)[i]))
+          throw Error("stdin line " + std::to_string(line_no) + ": expected " +
+                      std::to_string(4 * n) + " numbers (q qd qdd tau)");
+    dynamics::forward_kinematics(*model, ws, q);
+    std::printf("{\"frames\":[");
+    for (int f = 0; f < static_cast<int>(model->frames().size()); ++f) {
+      const dynamics::SE3 T = dynamics::frame_placement(*model, ws, f);
+      std::printf(f ? ",{\"position\":" : "{\"position\":");
+      put_vector(T.p);
+      std::printf(",\"rotation\":");
+      put_matrix(T.R);
+      const std::pair<const char*, dynamics::ReferenceFrame> kinds[] = {
+          {"jacobian_world", dynamics::ReferenceFrame::kWorld},
+          {"jacobian_local", dynamics::ReferenceFrame::kLocal},
+          {"jacobian_local_world_aligned", dynamics::ReferenceFrame::kLocalWorldAligned}};
+      for (const auto& [key, rf] : kinds) {
+        std::printf(",\"%s\":", key);
+        put_matrix(dynamics::frame_jacobian(*model, ws, f, rf));
+      }
+      std::printf("}");
+    }
+    std::printf("],\"rnea\":");
+    put_vector(dynamics::rnea(*model, ws, q, qd, qdd));
+    std::printf(",\"aba\":");
+    put_vector(dynamics::aba(*model, ws, q, qd, tau));
+    std::printf(",\"crba\":");
+    put_matrix(dynamics::crba(*model, ws, q));
+    std::printf("}\n");
+  }
+  return 0;
+}
+
+}  // namespace tandem::cli

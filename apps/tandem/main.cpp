@@ -1,0 +1,37 @@
+#include <iostream>
+
+#include "commands.hpp"
+#include "tandem/dynamics/error.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: tandem COMMAND [ARGS]
+
+commands:
+  demo [--config DIR]        load both robots of config/robots and print their models
+  model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
+  eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
+                             print per state, as JSON lines, frame poses and Jacobians, RNEA,
+                             ABA and the mass matrix
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::cout << kUsage;
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  const tandem::cli::Args args(argv + 2, argv + argc);
+  try {
+    if (command == "demo") return tandem::cli::demo_command(args);
+    if (command == "model") return tandem::cli::model_command(args);
+    if (command == "eval") return tandem::cli::eval_command(args);
+    std::cerr << "tandem: unknown command '" << command << "'\n" << kUsage;
+    return 2;
+  } catch (const tandem::Error& e) {
+    std::cerr << "tandem " << command << ": " << e.what() << "\n";
+    return 1;
+  }
+}

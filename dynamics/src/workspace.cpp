@@ -1,0 +1,35 @@
+#include "tandem/dynamics/workspace.hpp"
+
+namespace tandem::dynamics {
+
+Workspace::Workspace(const Model& model) {
+  const auto n = static_cast<size_t>(model.nq());
+  liMi.assign(n, SE3::identity());
+  oMi.assign(n, SE3::identity());
+  S.assign(n, Vector6::Zero());
+  v.assign(n, Vector6::Zero());
+  a.assign(n, Vector6::Zero());
+  f.assign(n, Vector6::Zero());
+  f_ext.assign(n, Vector6::Zero());
+  I6.assign(n, Matrix6::Zero());
+  IA.assign(n, Matrix6::Zero());
+  pA.assign(n, Vector6::Zero());
+  U.assign(n, Vector6::Zero());
+  c.assign(n, Vector6::Zero());
+  D.assign(n, 0.0);
+  u.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const Joint& j = model.joints()[i];
+    if (j.type == JointType::kRevolute)
+      S[i].tail<3>() = j.axis;
+    else
+      S[i].head<3>() = j.axis;
+    I6[i] = model.inertias()[i].matrix();
+  }
+  tau = Eigen::VectorXd::Zero(model.nv());
+  qdd = Eigen::VectorXd::Zero(model.nv());
+  M = Eigen::MatrixXd::Zero(model.nv(), model.nv());
+  J = Matrix6X::Zero(6, model.nv());
+}
+
+}  // namespace tandem::dynamics
