@@ -54,11 +54,16 @@ RobotDescription load_robot_description(const std::string& yaml_file) {
   RobotDescription robot;
   robot.yaml_file = yaml_file;
   robot.name = root["name"].as_string();
-  const std::filesystem::path urdf = root["urdf"].as_string();
+  const YamlField urdf_field = root["urdf"];
+  const std::filesystem::path urdf = urdf_field.as_string();
   robot.urdf_file = urdf.is_absolute()
                         ? urdf.string()
                         : (std::filesystem::path(yaml_file).parent_path() / urdf).string();
-  robot.model = dynamics::build_model_from_urdf_file(robot.urdf_file);
+  try {
+    robot.model = dynamics::build_model_from_urdf_file(robot.urdf_file);
+  } catch (const Error& e) {
+    urdf_field.fail(e.what());
+  }
   const dynamics::Model& model = *robot.model;
 
   const YamlField tcps = root["tcp_frames"];

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The demo from nothing: install, build (Release), run `tandem demo`.
+# Usage: scripts/demo.sh [demo arguments]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+scripts/setup.sh
+cmake --preset release >/dev/null
+cmake --build --preset release --target tandem
+build/release/apps/tandem demo "$@"

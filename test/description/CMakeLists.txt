@@ -1,0 +1,2 @@
+tandem_add_gtest(test_description test_robot_yaml.cpp test_robot_models.cpp)
+target_link_libraries(test_description PRIVATE tandem::description)
