@@ -30,9 +30,7 @@ if(TANDEM_BUILD_TESTS)
 endif()
 
 # Libraries, lowest first: each folder is one library and depends only on those above it.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/CMakeLists.txt) # TEMP
-  add_subdirectory(lcmtypes)
-endif()
+add_subdirectory(lcmtypes)
 add_subdirectory(dynamics)
 add_subdirectory(description)
 add_subdirectory(apps)

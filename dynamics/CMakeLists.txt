@@ -5,7 +5,9 @@ add_library(tandem_dynamics
   src/kinematics.cpp
   src/rnea.cpp
   src/aba.cpp
-  src/collision.cpp)
+  src/collision.cpp
+  src/rnea_derivatives.cpp
+  src/aba_derivatives.cpp)
 add_library(tandem::dynamics ALIAS tandem_dynamics)
 target_include_directories(tandem_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_dynamics

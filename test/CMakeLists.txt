@@ -10,8 +10,16 @@ function(tandem_add_gtest name)
 endfunction()
 include(GoogleTest)
 
-foreach(dir lcmtypes net dynamics description config)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(common)
+add_subdirectory(lcmtypes)
+add_subdirectory(net)
+add_subdirectory(dynamics)
+add_subdirectory(description)
+add_subdirectory(config)
+
+# The code is formatted with the one .clang-format at the root.
+find_program(TANDEM_CLANG_FORMAT clang-format REQUIRED)
+add_test(NAME style.clang_format
+  COMMAND bash -c "git ls-files -co --exclude-standard '*.cpp' '*.hpp' | xargs \"$0\" --dry-run --Werror"
+    ${TANDEM_CLANG_FORMAT}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

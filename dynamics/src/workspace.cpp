@@ -17,6 +17,10 @@ Workspace::Workspace(const Model& model) {
   U.assign(n, Vector6::Zero());
   c.assign(n, Vector6::Zero());
   D.assign(n, 0.0);
+  for (auto* vec : {&oS, &ov, &oa, &oF, &oc, &opsi}) vec->assign(n, Vector6::Zero());
+  oIc.assign(n, Matrix6::Zero());
+  oBc.assign(n, Matrix6::Zero());
+  oEc.assign(n, Eigen::Matrix<double, 6, 3>::Zero());
   u.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const Joint& j = model.joints()[i];
@@ -30,6 +34,9 @@ Workspace::Workspace(const Model& model) {
   qdd = Eigen::VectorXd::Zero(model.nv());
   M = Eigen::MatrixXd::Zero(model.nv(), model.nv());
   J = Matrix6X::Zero(6, model.nv());
+  for (auto* m : {&dtau_dq, &dtau_dqd, &dqdd_dq, &dqdd_dqd, &Minv})
+    *m = Eigen::MatrixXd::Zero(model.nv(), model.nv());
+  llt = Eigen::LLT<Eigen::MatrixXd>(model.nv());
 }
 
 }  // namespace tandem::dynamics

@@ -2,11 +2,11 @@
 // file and the field.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include "tandem/description/robot.hpp"
 #include "tandem/dynamics/error.hpp"

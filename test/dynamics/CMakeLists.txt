@@ -2,8 +2,9 @@ tandem_add_gtest(test_dynamics
   test_urdf.cpp
   test_kinematics.cpp
   test_dynamics_invariants.cpp
+  test_derivatives.cpp
   test_no_allocation.cpp)
-target_link_libraries(test_dynamics PRIVATE tandem::dynamics)
+target_link_libraries(test_dynamics PRIVATE tandem::dynamics tandem_test_allocation_probe)
 
 # An independent implementation on many kinds of robot: arms, a mobile manipulator, legged robots,
 # humanoids (example-robot-data, from PyPI), and Tandem's own two robots.

@@ -1,34 +1,14 @@
 // Hot paths allocate nothing once the workspace exists: every global operator new in this test
-// binary is counted, and the algorithms must not move the count.
+// binary is counted (allocation_probe), and the algorithms must not move the count.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "allocation_probe.hpp"
 #include "tandem/dynamics/aba.hpp"
+#include "tandem/dynamics/aba_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
+#include "tandem/dynamics/rnea_derivatives.hpp"
 #include "test_util.hpp"
-
-// GCC sees the replaced operator new inlined next to free() and warns; the pairing is ours.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace tandem::dynamics {
 namespace {
@@ -43,7 +23,7 @@ TEST(NoAllocation, Algorithms) {
     const Eigen::VectorXd qdd = test::random_vector(rng, model->nv(), 1.0);
     Eigen::Matrix3Xd Jp(3, model->nv());
     const FrameWrench w{model->frame_id(model->frames().back().name), Vector6::Ones()};
-    const long before = g_allocations.load();
+    const long before = tandem::testing::allocation_count();
     forward_kinematics(*model, ws, q);
     frame_placement(*model, ws, 0);
     for (auto rf :
@@ -55,15 +35,18 @@ TEST(NoAllocation, Algorithms) {
     crba(*model, ws, q);
     gravity_torques(*model, ws, q);
     nonlinear_effects(*model, ws, q, qd);
-    EXPECT_EQ(g_allocations.load() - before, 0) << urdf;
+    rnea_derivatives(*model, ws, q, qd, qdd, std::span(&w, 1));
+    aba_derivatives(*model, ws, q, qd, qdd, std::span(&w, 1));
+    EXPECT_EQ(tandem::testing::allocation_count() - before, 0) << urdf;
   }
 }
 
 TEST(NoAllocation, CounterWorks) {
-  const long before = g_allocations.load();
-  auto* v = new std::vector<int>(10);
-  delete v;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  // A direct call: unlike a new-expression, the compiler may not elide it.
+  const long before = tandem::testing::allocation_count();
+  void* p = ::operator new(64);
+  ::operator delete(p);
+  EXPECT_EQ(tandem::testing::allocation_count() - before, 1);
 }
 
 }  // namespace

@@ -83,6 +83,36 @@ inline Vector6 cross_force(const Vector6& m, const Vector6& f) {
   return out;
 }
 
+/// Matrix of x -> m x x (motion cross product).
+inline Matrix6 motion_cross_matrix(const Vector6& m) {
+  Matrix6 X;
+  X.topLeftCorner<3, 3>() = skew(m.tail<3>());
+  X.topRightCorner<3, 3>() = skew(m.head<3>());
+  X.bottomLeftCorner<3, 3>().setZero();
+  X.bottomRightCorner<3, 3>() = skew(m.tail<3>());
+  return X;
+}
+
+/// Matrix of f -> m x* f (dual cross product); equals -motion_cross_matrix(m)^T.
+inline Matrix6 force_cross_matrix(const Vector6& m) {
+  Matrix6 X;
+  X.topLeftCorner<3, 3>() = skew(m.tail<3>());
+  X.topRightCorner<3, 3>().setZero();
+  X.bottomLeftCorner<3, 3>() = skew(m.head<3>());
+  X.bottomRightCorner<3, 3>() = skew(m.tail<3>());
+  return X;
+}
+
+/// Matrix of m -> m x* h for a fixed force h (the dual cross product read as linear in m).
+inline Matrix6 force_cross_bar_matrix(const Vector6& h) {
+  Matrix6 X;
+  X.topLeftCorner<3, 3>().setZero();
+  X.topRightCorner<3, 3>() = -skew(h.head<3>());
+  X.bottomLeftCorner<3, 3>() = -skew(h.head<3>());
+  X.bottomRightCorner<3, 3>() = -skew(h.tail<3>());
+  return X;
+}
+
 /// Rigid-body inertia expressed in a body frame: mass (kg), centre of mass (m) and rotational
 /// inertia about the centre of mass (kg m^2), both in that frame.
 struct Inertia {

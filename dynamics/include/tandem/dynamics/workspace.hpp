@@ -1,5 +1,6 @@
 #pragma once
 // Every buffer the algorithms write. Sized once from a model; algorithms then allocate nothing.
+#include <Eigen/Cholesky>
 #include <vector>
 
 #include "tandem/dynamics/model.hpp"
@@ -36,10 +37,28 @@ class Workspace {
   std::vector<double> D;
   std::vector<double> u;
 
-  Eigen::VectorXd tau;  ///< joint efforts, N m or N
-  Eigen::VectorXd qdd;  ///< joint accelerations, rad/s^2 or m/s^2
-  Eigen::MatrixXd M;    ///< joint-space mass matrix
-  Matrix6X J;           ///< frame Jacobian, 6 x nv, [linear; angular]
+  // World-frame quantities of the derivative algorithms (rnea_derivatives.hpp).
+  std::vector<Vector6> oS;    ///< motion subspace
+  std::vector<Vector6> ov;    ///< body twist
+  std::vector<Vector6> oa;    ///< body spatial acceleration, gravity included
+  std::vector<Vector6> oF;    ///< wrench transmitted by the joint (subtree sum)
+  std::vector<Vector6> oc;    ///< dS/dt = v_parent x S
+  std::vector<Vector6> opsi;  ///< a_parent x S + v_parent x dS/dt
+  std::vector<Matrix6> oIc;   ///< composite inertia of the subtree
+  std::vector<Matrix6> oBc;   ///< composite Coriolis matrix of the subtree
+  /// Subtree sum of the correction for world-fixed external wrenches (rnea_derivatives.cpp).
+  std::vector<Eigen::Matrix<double, 6, 3>> oEc;
+
+  Eigen::VectorXd tau;              ///< joint efforts, N m or N
+  Eigen::VectorXd qdd;              ///< joint accelerations, rad/s^2 or m/s^2
+  Eigen::MatrixXd M;                ///< joint-space mass matrix
+  Matrix6X J;                       ///< frame Jacobian, 6 x nv, [linear; angular]
+  Eigen::MatrixXd dtau_dq;          ///< d rnea / d q, nv x nv
+  Eigen::MatrixXd dtau_dqd;         ///< d rnea / d qd, nv x nv
+  Eigen::MatrixXd dqdd_dq;          ///< d aba / d q, nv x nv
+  Eigen::MatrixXd dqdd_dqd;         ///< d aba / d qd, nv x nv
+  Eigen::MatrixXd Minv;             ///< M^-1 = d aba / d tau, nv x nv
+  Eigen::LLT<Eigen::MatrixXd> llt;  ///< Cholesky factor of M, sized once
 };
 
 }  // namespace tandem::dynamics

@@ -1,0 +1,20 @@
+#pragma once
+// Exact analytical derivatives of inverse dynamics, in the world frame (after Carpentier and
+// Mansard, "Analytical derivatives of rigid body dynamics algorithms", RSS 2018, derived again
+// for [linear; angular] vectors and world-fixed external wrenches; see rnea_derivatives.cpp).
+#include <span>
+
+#include "tandem/dynamics/model.hpp"
+#include "tandem/dynamics/workspace.hpp"
+
+namespace tandem::dynamics {
+
+/// d tau / d q and d tau / d qd of tau = rnea(q, qd, qdd, wrenches), with the wrenches held
+/// fixed in world-aligned axes at their frames (as a payload's weight is). Writes ws.dtau_dq,
+/// ws.dtau_dqd (nv x nv), ws.tau and, as a by-product, ws.M (= d tau / d qdd).
+void rnea_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      std::span<const FrameWrench> wrenches = {});
+
+}  // namespace tandem::dynamics

@@ -1,0 +1,110 @@
+#include "tandem/dynamics/rnea_derivatives.hpp"
+
+#include "tandem/dynamics/check.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+
+// Derivation, all in world coordinates. For body k below joint j (j an ancestor of k or k):
+//   dS_k/dq_j = S_j x S_k,  dv_k/dq_j = S_j x (v_k - v_p),  p = parent(j),
+//   da_k/dq_j = S_j x (a_k - a_p) + c_j x (v_k - v_p),  c_j = v_p x S_j  (= dS_j/dt),
+//   dI_k/dq_j = S_j x* I_k - I_k S_j x,
+//   dv_k/dqd_j = S_j,  da_k/dqd_j = S_j x v_k + 2 c_j.
+// With h_k = I_k v_k and f_k = I_k a_k + v_k x* h_k this gives
+//   df_k/dq_j = S_j x* f_k + I_k psi_j + B_k c_j,  psi_j = a_p x S_j + v_p x c_j,
+//   df_k/dqd_j = B_k S_j + 2 I_k c_j,  B_k = -I_k (v_k x) + (v_k x*) I_k + (h_k x-bar),
+// where (h x-bar) m = m x* h. With subtree sums Ic, Bc, F and tau_i = S_i^T F_i:
+//   i in subtree(j):  dtau_i/dq_j = S_i^T (Ic_i psi_j + Bc_i c_j)   (the S_j x* F_i term cancels
+//                     against dS_i/dq_j^T F_i),  dtau_i/dqd_j = S_i^T (Bc_i S_j + 2 Ic_i c_j);
+//   i above j:        dtau_i/dq_j = S_i^T (S_j x* F_j + Ic_j psi_j + Bc_j c_j),
+//                     dtau_i/dqd_j = S_i^T (Bc_j S_j + 2 Ic_j c_j).
+// A wrench fixed in world axes at a point p of body k does not turn with the body: its
+// derivative is the turning one, S_j x* (-w_k), plus the force (w_ang(S_j) x F) at p with the
+// moment w_ang(S_j) x n, i.e. E_k w_ang(S_j) with E_k = [-(F x); -(n x) - (p x)(F x)].
+namespace tandem::dynamics {
+
+void rnea_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qd,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                      std::span<const FrameWrench> wrenches) {
+  check_size("rnea_derivatives", "q", q.size(), model.nq());
+  check_size("rnea_derivatives", "qd", qd.size(), model.nv());
+  check_size("rnea_derivatives", "qdd", qdd.size(), model.nv());
+  const int n = model.nq();
+  Vector6 a0 = Vector6::Zero();
+  a0.head<3>() = -model.gravity();
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const int p = model.joint(i).parent;
+    ws.liMi[ui] = joint_transform(model.joint(i), q[i]);
+    ws.oMi[ui] = p < 0 ? ws.liMi[ui] : ws.oMi[static_cast<size_t>(p)] * ws.liMi[ui];
+    const Vector6 vp = p < 0 ? Vector6::Zero() : ws.ov[static_cast<size_t>(p)];
+    const Vector6 ap = p < 0 ? a0 : ws.oa[static_cast<size_t>(p)];
+    const Vector6& S = ws.oS[ui] = ws.oMi[ui].act_motion(ws.S[ui]);
+    ws.ov[ui] = vp + S * qd[i];
+    ws.oa[ui] = ap + S * qdd[i] + cross_motion(ws.ov[ui], S) * qd[i];
+    ws.oc[ui] = cross_motion(vp, S);
+    ws.opsi[ui] = cross_motion(ap, S) + cross_motion(vp, ws.oc[ui]);
+    const Matrix6 I = model.inertias()[ui].transformed(ws.oMi[ui]).matrix();
+    const Vector6 h = I * ws.ov[ui];
+    ws.oF[ui] = I * ws.oa[ui] + cross_force(ws.ov[ui], h);
+    ws.oIc[ui] = I;
+    ws.oBc[ui] = force_cross_matrix(ws.ov[ui]) * I - I * motion_cross_matrix(ws.ov[ui]) +
+                 force_cross_bar_matrix(h);
+    ws.oEc[ui].setZero();
+  }
+  for (const FrameWrench& w : wrenches) {
+    if (w.frame < 0 || w.frame >= static_cast<int>(model.frames().size()))
+      throw Error("external wrench: frame index " + std::to_string(w.frame) + " out of range");
+    const int b = model.frame(w.frame).body;
+    if (b < 0) continue;
+    const auto ub = static_cast<size_t>(b);
+    const Eigen::Vector3d p = frame_placement(model, ws, w.frame).p;
+    const Eigen::Vector3d F = w.wrench.head<3>(), m = w.wrench.tail<3>();
+    ws.oF[ub].head<3>() -= F;
+    ws.oF[ub].tail<3>() -= m + p.cross(F);
+    ws.oEc[ub].topRows<3>() -= skew(F);
+    ws.oEc[ub].bottomRows<3>() -= skew(m) + skew(p) * skew(F);
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    const auto ui = static_cast<size_t>(i);
+    ws.tau[i] = ws.oS[ui].dot(ws.oF[ui]);
+    const int p = model.joint(i).parent;
+    if (p < 0) continue;
+    const auto up = static_cast<size_t>(p);
+    ws.oF[up] += ws.oF[ui];
+    ws.oIc[up] += ws.oIc[ui];
+    ws.oBc[up] += ws.oBc[ui];
+    ws.oEc[up] += ws.oEc[ui];
+  }
+  // Rows S_i^T Ic_i and S_i^T Bc_i once per body; every entry is then a few dot products.
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<size_t>(i);
+    ws.U[ui].noalias() = ws.oIc[ui] * ws.oS[ui];  // Ic is symmetric
+    ws.pA[ui].noalias() = ws.oBc[ui].transpose() * ws.oS[ui];
+  }
+  ws.dtau_dq.setZero();
+  ws.dtau_dqd.setZero();
+  ws.M.setZero();
+  for (int j = 0; j < n; ++j) {
+    const auto uj = static_cast<size_t>(j);
+    const Vector6& Sj = ws.oS[uj];
+    const Vector6& cj = ws.oc[uj];
+    const Vector6& psij = ws.opsi[uj];
+    const Eigen::Vector3d wj = Sj.tail<3>();
+    for (int i = j; i < model.subtree_end(j); ++i) {
+      const auto ui = static_cast<size_t>(i);
+      const Eigen::Vector3d e = ws.oEc[ui].transpose() * ws.oS[ui];
+      ws.dtau_dq(i, j) = ws.U[ui].dot(psij) + ws.pA[ui].dot(cj) + e.dot(wj);
+      ws.dtau_dqd(i, j) = ws.pA[ui].dot(Sj) + 2.0 * ws.U[ui].dot(cj);
+      ws.M(i, j) = ws.M(j, i) = ws.U[ui].dot(Sj);
+    }
+    const Vector6 g =
+        cross_force(Sj, ws.oF[uj]) + ws.oIc[uj] * psij + ws.oBc[uj] * cj + ws.oEc[uj] * wj;
+    const Vector6 gv = ws.oBc[uj] * Sj + 2.0 * (ws.oIc[uj] * cj);
+    for (int i = model.joint(j).parent; i >= 0; i = model.joint(i).parent) {
+      ws.dtau_dq(i, j) = ws.oS[static_cast<size_t>(i)].dot(g);
+      ws.dtau_dqd(i, j) = ws.oS[static_cast<size_t>(i)].dot(gv);
+    }
+  }
+}
+
+}  // namespace tandem::dynamics

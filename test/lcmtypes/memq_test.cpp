@@ -1,0 +1,80 @@
+// Publish and receive through LCM's in-process memq:// provider: no network at all.
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <tandem/lcmtypes/checked.hpp>
+
+namespace tandem::lcmtypes {
+namespace {
+
+// Receives raw bytes and decodes them checked; the typed lcm::LCM::subscribe would use
+// lcm-gen's unchecked decode.
+class Inbox {
+ public:
+  // A plain function with a context: lcm::LCM::subscribe with a member function crashes in
+  // LCM 1.3.1's callback when built with GCC 12's -fsanitize=vptr (the debug preset).
+  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/,
+                         Inbox* self) {
+    self->receive(rbuf);
+  }
+
+  void receive(const lcm::ReceiveBuffer* rbuf) {
+    tandem::robot_state_t msg{};
+    const std::string error = decode_checked(rbuf->data, static_cast<int>(rbuf->data_size), msg);
+    if (error.empty()) {
+      states.push_back(msg);
+    } else {
+      errors.push_back(error);
+    }
+  }
+
+  std::vector<tandem::robot_state_t> states;
+  std::vector<std::string> errors;
+};
+
+void handle_until(lcm::LCM& lcm, const Inbox& inbox, std::size_t count) {
+  for (int i = 0; i < 20 && inbox.states.size() + inbox.errors.size() < count; ++i) {
+    lcm.handleTimeout(50);
+  }
+}
+
+TEST(Memq, RoundTrip) {
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  Inbox inbox;
+  lcm.subscribeFunction("TANDEM_ROBOT_STATE", &Inbox::on_message, &inbox);
+
+  tandem::robot_state_t sent{};
+  sent.utime = 1234567;
+  sent.robot_id = "robot_a";
+  sent.num_joints = 2;
+  sent.joint_names = {"base_x", "arm_1"};
+  sent.q = {0.5, -1.0};
+  sent.qd = {0.0, 0.25};
+  sent.tau = {1.5, -2.5};
+  const std::vector<std::uint8_t> bytes = encode_to_vector(sent);
+  ASSERT_EQ(lcm.publish("TANDEM_ROBOT_STATE", bytes.data(), static_cast<unsigned>(bytes.size())),
+            0);
+  handle_until(lcm, inbox, 1);
+  ASSERT_EQ(inbox.states.size(), 1u);
+  const tandem::robot_state_t& got = inbox.states[0];
+  EXPECT_EQ(got.utime, sent.utime);
+  EXPECT_EQ(got.robot_id, sent.robot_id);
+  EXPECT_EQ(got.num_joints, sent.num_joints);
+  EXPECT_EQ(got.joint_names, sent.joint_names);
+  EXPECT_EQ(got.q, sent.q);
+  EXPECT_EQ(got.qd, sent.qd);
+  EXPECT_EQ(got.tau, sent.tau);
+
+  // A truncated message on the same channel is reported, not crashed on.
+  lcm.publish("TANDEM_ROBOT_STATE", bytes.data(), static_cast<unsigned>(bytes.size() - 3));
+  handle_until(lcm, inbox, 2);
+  ASSERT_EQ(inbox.errors.size(), 1u);
+  EXPECT_NE(inbox.errors[0].find("truncated"), std::string::npos) << inbox.errors[0];
+}
+
+}  // namespace
+}  // namespace tandem::lcmtypes

@@ -1,0 +1,17 @@
+# Tests over real UDP multicast. Each runs inside a private network namespace through
+# tools/netns-run; gtest_discover_tests is not used, since discovery would run outside it.
+set(_netns_run ${PROJECT_SOURCE_DIR}/tools/netns-run)
+
+add_executable(tandem_net_udpm_test lcm_udpm_test.cpp)
+target_link_libraries(tandem_net_udpm_test PRIVATE GTest::gtest_main tandem::lcmtypes
+                                                   tandem::warnings)
+add_test(NAME net.lcm_udpm_in_private_namespace
+         COMMAND ${_netns_run} $<TARGET_FILE:tandem_net_udpm_test>)
+
+# The helper itself: lo is the only interface inside, and CMD's exit code comes back out.
+add_test(NAME net.netns_run_has_only_loopback COMMAND ${_netns_run} -- ${_netns_run} --check)
+add_test(NAME net.netns_run_keeps_exit_code
+         COMMAND bash -c "\"$0\" sh -c 'exit 7'; test $? -eq 7" ${_netns_run})
+
+set_tests_properties(net.lcm_udpm_in_private_namespace net.netns_run_has_only_loopback
+                     net.netns_run_keeps_exit_code PROPERTIES TIMEOUT 60)
