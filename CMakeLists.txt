@@ -5,6 +5,8 @@ option(TANDEM_BUILD_TESTS "Build the unit and process-level tests" ON)
 option(TANDEM_BUILD_BENCHMARKS "Build the benchmarks in bench/" OFF)
 option(TANDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TANDEM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+set(TANDEM_PYTHON "python3" CACHE STRING
+    "Python with the test-only packages (pin, example-robot-data, lcm, numpy): scripts/setup.sh --test")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

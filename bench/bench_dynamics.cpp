@@ -8,8 +8,10 @@
 #include <random>
 
 #include "tandem/dynamics/aba.hpp"
+#include "tandem/dynamics/aba_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
+#include "tandem/dynamics/rnea_derivatives.hpp"
 #include "tandem/dynamics/urdf.hpp"
 
 namespace {
@@ -73,14 +75,31 @@ void BM_Crba(benchmark::State& state, const std::string& name) {
   for (auto _ : state) benchmark::DoNotOptimize(crba(*c.model, *c.ws, c.q).data());
 }
 
+void BM_RneaDerivatives(benchmark::State& state, const std::string& name) {
+  Case& c = get_case(name);
+  for (auto _ : state) {
+    rnea_derivatives(*c.model, *c.ws, c.q, c.qd, c.qdd);
+    benchmark::DoNotOptimize(c.ws->dtau_dq.data());
+  }
+}
+void BM_AbaDerivatives(benchmark::State& state, const std::string& name) {
+  Case& c = get_case(name);
+  for (auto _ : state) {
+    aba_derivatives(*c.model, *c.ws, c.q, c.qd, c.tau);
+    benchmark::DoNotOptimize(c.ws->dqdd_dq.data());
+  }
+}
+
 }  // namespace
 
-#define TANDEM_BENCH_ALL(NAME)                                                                   \
-  BENCHMARK_CAPTURE(BM_FramePlacement, NAME, std::string(#NAME))->Name(#NAME "/FramePlacement"); \
-  BENCHMARK_CAPTURE(BM_FrameJacobian, NAME, std::string(#NAME))->Name(#NAME "/FrameJacobian");   \
-  BENCHMARK_CAPTURE(BM_Rnea, NAME, std::string(#NAME))->Name(#NAME "/Rnea");                     \
-  BENCHMARK_CAPTURE(BM_Aba, NAME, std::string(#NAME))->Name(#NAME "/Aba");                       \
-  BENCHMARK_CAPTURE(BM_Crba, NAME, std::string(#NAME))->Name(#NAME "/Crba");
+#define TANDEM_BENCH_ALL(NAME)                                                                     \
+  BENCHMARK_CAPTURE(BM_FramePlacement, NAME, std::string(#NAME))->Name(#NAME "/FramePlacement");   \
+  BENCHMARK_CAPTURE(BM_FrameJacobian, NAME, std::string(#NAME))->Name(#NAME "/FrameJacobian");     \
+  BENCHMARK_CAPTURE(BM_Rnea, NAME, std::string(#NAME))->Name(#NAME "/Rnea");                       \
+  BENCHMARK_CAPTURE(BM_Aba, NAME, std::string(#NAME))->Name(#NAME "/Aba");                         \
+  BENCHMARK_CAPTURE(BM_Crba, NAME, std::string(#NAME))->Name(#NAME "/Crba");                       \
+  BENCHMARK_CAPTURE(BM_RneaDerivatives, NAME, std::string(#NAME))->Name(#NAME "/RneaDerivatives"); \
+  BENCHMARK_CAPTURE(BM_AbaDerivatives, NAME, std::string(#NAME))->Name(#NAME "/AbaDerivatives");
 
 TANDEM_BENCH_ALL(RobotA)
 TANDEM_BENCH_ALL(RobotB)

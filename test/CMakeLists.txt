@@ -1,5 +1,5 @@
-# Tests mirror the source folders. Python tests run with the interpreter the set-up script prepared.
-set(TANDEM_PYTHON "python3" CACHE STRING "Python interpreter with the test-only packages (pin, lcm, numpy)")
+# Tests mirror the source folders. Python tests run with TANDEM_PYTHON, which the set-up script
+# points at its .venv.
 
 function(tandem_add_gtest name)
   add_executable(${name} ${ARGN})

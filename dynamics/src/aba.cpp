@@ -7,11 +7,22 @@
 namespace tandem::dynamics {
 namespace {
 
-// X^T A X for the motion transform X = iX_parent (A in the child frame, result in the parent):
-// moves an articulated or composite inertia from a body to its parent.
+// Moves a spatial inertia (rigid, articulated or composite) from a body frame to its parent's,
+// I_p = A I_c A^T with A = [[R, 0], [[p]x R, R]] the force transform of liMi = (R, p): a rotation
+// of the three 3x3 blocks, then a shift by p. A third of the flops of two 6x6 products.
 Matrix6 inertia_to_parent(const SE3& liMi, const Matrix6& A) {
-  const Matrix6 X = liMi.inverse().motion_matrix();
-  return X.transpose() * A * X;
+  const Eigen::Matrix3d& R = liMi.R;
+  const Eigen::Matrix3d M = R * A.topLeftCorner<3, 3>() * R.transpose();
+  const Eigen::Matrix3d H = R * A.topRightCorner<3, 3>() * R.transpose();
+  const Eigen::Matrix3d J = R * A.bottomRightCorner<3, 3>() * R.transpose();
+  const Eigen::Matrix3d T = skew(liMi.p);
+  const Eigen::Matrix3d L = T * M + H.transpose();
+  Matrix6 out;
+  out.topLeftCorner<3, 3>() = M;
+  out.topRightCorner<3, 3>() = L.transpose();
+  out.bottomLeftCorner<3, 3>() = L;
+  out.bottomRightCorner<3, 3>() = J + T * H - L * T;
+  return out;
 }
 
 }  // namespace
@@ -52,7 +63,7 @@ const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
     ws.U[ui].noalias() = ws.IA[ui] * ws.S[ui];
     ws.D[ui] = ws.S[ui].dot(ws.U[ui]);
     ws.u[ui] = tau[i] - ws.S[ui].dot(ws.pA[ui]);
-    const int p = model.joint(i).parent;
+    const int p = model.parent(i);
     if (p < 0) continue;
     const Matrix6 Ia = ws.IA[ui] - ws.U[ui] * ws.U[ui].transpose() / ws.D[ui];
     const Vector6 pa = ws.pA[ui] + Ia * ws.c[ui] + ws.U[ui] * (ws.u[ui] / ws.D[ui]);
@@ -64,7 +75,7 @@ const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
   a0.head<3>() = -model.gravity();
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
-    const int p = model.joint(i).parent;
+    const int p = model.parent(i);
     const Vector6 a_parent = ws.liMi[ui].act_inv_motion(p < 0 ? a0 : ws.a[static_cast<size_t>(p)]);
     ws.a[ui] = a_parent + ws.c[ui];
     ws.qdd[i] = (ws.u[ui] - ws.U[ui].dot(ws.a[ui])) / ws.D[ui];
@@ -73,24 +84,25 @@ const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
   return ws.qdd;
 }
 
+// In the world frame (as Pinocchio's CRBA): composite inertias add by components without
+// transforms, and M(i, j) = S_i . (Ic_j S_j) for each ancestor i of j.
 const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
                             const Eigen::Ref<const Eigen::VectorXd>& q) {
   forward_kinematics(model, ws, q);
   const int n = model.nq();
   ws.M.setZero();  // entries of joints on different branches stay zero
-  for (int i = 0; i < n; ++i) ws.IA[static_cast<size_t>(i)] = ws.I6[static_cast<size_t>(i)];
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<size_t>(i);
+    ws.oIo[ui] = OriginInertia::from(model.inertias()[ui], ws.oMi[ui]);
+    ws.oS[ui] = ws.oMi[ui].act_motion(ws.S[ui]);
+  }
   for (int i = n - 1; i >= 0; --i) {
     const auto ui = static_cast<size_t>(i);
-    Vector6 F = ws.IA[ui] * ws.S[ui];
-    ws.M(i, i) = ws.S[ui].dot(F);
-    int j = i;
-    while (model.joint(j).parent >= 0) {
-      F = ws.liMi[static_cast<size_t>(j)].act_force(F);
-      j = model.joint(j).parent;
-      ws.M(i, j) = ws.M(j, i) = ws.S[static_cast<size_t>(j)].dot(F);
-    }
-    const int p = model.joint(i).parent;
-    if (p >= 0) ws.IA[static_cast<size_t>(p)] += inertia_to_parent(ws.liMi[ui], ws.IA[ui]);
+    const int p = model.parent(i);
+    if (p >= 0) ws.oIo[static_cast<size_t>(p)] += ws.oIo[ui];
+    const Vector6 F = ws.oIo[ui] * ws.oS[ui];
+    for (int j = i; j >= 0; j = model.parent(j))
+      ws.M(j, i) = ws.M(i, j) = ws.oS[static_cast<size_t>(j)].dot(F);
   }
   return ws.M;
 }

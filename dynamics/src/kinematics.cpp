@@ -6,7 +6,16 @@ namespace tandem::dynamics {
 
 SE3 joint_transform(const Joint& joint, double q) {
   SE3 T;
-  if (joint.type == JointType::kRevolute) {
+  if (joint.type == JointType::kRevolute && joint.axis_index >= 0) {
+    // About a coordinate axis only two columns of the placement rotation mix.
+    const double s = std::sin(q), c = std::cos(q);
+    const int k = joint.axis_index, a = (k + 1) % 3, b = (k + 2) % 3;
+    const Eigen::Matrix3d& P = joint.placement.R;
+    T.R.col(k) = P.col(k);
+    T.R.col(a) = c * P.col(a) + s * P.col(b);
+    T.R.col(b) = c * P.col(b) - s * P.col(a);
+    T.p = joint.placement.p;
+  } else if (joint.type == JointType::kRevolute) {
     // Rodrigues' formula on the unit axis: cheaper than Eigen::AngleAxis, no normalisation.
     const double s = std::sin(q), c = std::cos(q);
     const Eigen::Matrix3d K = skew(joint.axis);
@@ -39,11 +48,11 @@ SE3 frame_placement(const Model& model, const Workspace& ws, int frame) {
 const Matrix6X& frame_jacobian(const Model& model, Workspace& ws, int frame, ReferenceFrame rf) {
   const Frame& fr = model.frame(frame);
   ws.J.setZero();
-  for (int j = fr.body; j >= 0; j = model.joint(j).parent)
+  for (int j = fr.body; j >= 0; j = model.parent(j))
     ws.J.col(j) = ws.oMi[static_cast<size_t>(j)].act_motion(ws.S[static_cast<size_t>(j)]);
   if (rf == ReferenceFrame::kWorld) return ws.J;
   const SE3 oMf = frame_placement(model, ws, frame);
-  for (int j = fr.body; j >= 0; j = model.joint(j).parent) {
+  for (int j = fr.body; j >= 0; j = model.parent(j)) {
     // Moving the reference point from the world origin to the frame origin: v_f = v_o + w x p_f.
     auto col = ws.J.col(j);
     col.head<3>() += col.tail<3>().cross(oMf.p);
@@ -61,7 +70,7 @@ void point_jacobian(const Model& model, const Workspace& ws, int frame,
   const Frame& fr = model.frame(frame);
   const Eigen::Vector3d p = frame_placement(model, ws, frame).act_point(point);
   out.setZero();
-  for (int j = fr.body; j >= 0; j = model.joint(j).parent) {
+  for (int j = fr.body; j >= 0; j = model.parent(j)) {
     const Vector6 s = ws.oMi[static_cast<size_t>(j)].act_motion(ws.S[static_cast<size_t>(j)]);
     out.col(j) = s.head<3>() + s.tail<3>().cross(p);
   }

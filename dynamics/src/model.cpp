@@ -16,7 +16,13 @@ Model::Model(std::string name, std::string source, std::vector<Joint> joints,
                 std::to_string(inertias_.size()) + " body inertias");
   }
   const int n = nq();
+  for (auto& j : joints_) {
+    j.axis_index = -1;
+    for (int k = 0; k < 3; ++k)
+      if (j.axis == Eigen::Vector3d::Unit(k)) j.axis_index = k;
+  }
   subtree_end_.assign(static_cast<size_t>(n), 0);
+  for (const auto& j : joints_) parents_.push_back(j.parent);
   for (int i = 0; i < n; ++i) {
     // Algorithms rely on parents preceding children.
     if (joints_[static_cast<size_t>(i)].parent >= i) {

@@ -33,22 +33,27 @@ void rnea_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const 
   a0.head<3>() = -model.gravity();
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
-    const int p = model.joint(i).parent;
+    const int p = model.parent(i);
     ws.liMi[ui] = joint_transform(model.joint(i), q[i]);
     ws.oMi[ui] = p < 0 ? ws.liMi[ui] : ws.oMi[static_cast<size_t>(p)] * ws.liMi[ui];
     const Vector6 vp = p < 0 ? Vector6::Zero() : ws.ov[static_cast<size_t>(p)];
     const Vector6 ap = p < 0 ? a0 : ws.oa[static_cast<size_t>(p)];
     const Vector6& S = ws.oS[ui] = ws.oMi[ui].act_motion(ws.S[ui]);
-    ws.ov[ui] = vp + S * qd[i];
-    ws.oa[ui] = ap + S * qdd[i] + cross_motion(ws.ov[ui], S) * qd[i];
+    const Vector6& v = ws.ov[ui] = vp + S * qd[i];
+    ws.oa[ui] = ap + S * qdd[i] + cross_motion(v, S) * qd[i];
     ws.oc[ui] = cross_motion(vp, S);
     ws.opsi[ui] = cross_motion(ap, S) + cross_motion(vp, ws.oc[ui]);
-    const Matrix6 I = model.inertias()[ui].transformed(ws.oMi[ui]).matrix();
-    const Vector6 h = I * ws.ov[ui];
-    ws.oF[ui] = I * ws.oa[ui] + cross_force(ws.ov[ui], h);
-    ws.oIc[ui] = I;
-    ws.oBc[ui] = force_cross_matrix(ws.ov[ui]) * I - I * motion_cross_matrix(ws.ov[ui]) +
-                 force_cross_bar_matrix(h);
+    const OriginInertia& I = ws.oIo[ui] = OriginInertia::from(model.inertias()[ui], ws.oMi[ui]);
+    const Vector6 h = I * v;
+    ws.oF[ui] = I * ws.oa[ui] + cross_force(v, h);
+    // B = [[0, -2 [h_lin]x], [0, B22]]: the linear columns vanish, so B is kept as h_lin and the
+    // 3x3 block B22 = [w]x I_o - I_o [w]x - ([v]x [m c]x + [m c]x [v]x) - [h_ang]x.
+    const Eigen::Vector3d w = v.tail<3>(), vl = v.head<3>(), mc = I.first_moment;
+    const Eigen::Matrix3d X = skew(w) * I.rotational;
+    CompositeCoriolis& B = ws.oBc[ui];
+    B.h_lin = h.head<3>();
+    B.B22 = X + X.transpose() - mc * vl.transpose() - vl * mc.transpose() - skew(h.tail<3>());
+    B.B22.diagonal().array() += 2.0 * vl.dot(mc);
     ws.oEc[ui].setZero();
   }
   for (const FrameWrench& w : wrenches) {
@@ -67,19 +72,21 @@ void rnea_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const 
   for (int i = n - 1; i >= 0; --i) {
     const auto ui = static_cast<size_t>(i);
     ws.tau[i] = ws.oS[ui].dot(ws.oF[ui]);
-    const int p = model.joint(i).parent;
+    const int p = model.parent(i);
     if (p < 0) continue;
     const auto up = static_cast<size_t>(p);
     ws.oF[up] += ws.oF[ui];
-    ws.oIc[up] += ws.oIc[ui];
-    ws.oBc[up] += ws.oBc[ui];
+    ws.oIo[up] += ws.oIo[ui];
+    ws.oBc[up].h_lin += ws.oBc[ui].h_lin;
+    ws.oBc[up].B22 += ws.oBc[ui].B22;
     ws.oEc[up] += ws.oEc[ui];
   }
   // Rows S_i^T Ic_i and S_i^T Bc_i once per body; every entry is then a few dot products.
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
-    ws.U[ui].noalias() = ws.oIc[ui] * ws.oS[ui];  // Ic is symmetric
-    ws.pA[ui].noalias() = ws.oBc[ui].transpose() * ws.oS[ui];
+    ws.U[ui] = ws.oIo[ui] * ws.oS[ui];  // Ic is symmetric
+    ws.pA[ui] = ws.oBc[ui].transpose_times(ws.oS[ui]);
+    ws.oe[ui].noalias() = ws.oEc[ui].transpose() * ws.oS[ui];
   }
   ws.dtau_dq.setZero();
   ws.dtau_dqd.setZero();
@@ -92,15 +99,14 @@ void rnea_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const 
     const Eigen::Vector3d wj = Sj.tail<3>();
     for (int i = j; i < model.subtree_end(j); ++i) {
       const auto ui = static_cast<size_t>(i);
-      const Eigen::Vector3d e = ws.oEc[ui].transpose() * ws.oS[ui];
-      ws.dtau_dq(i, j) = ws.U[ui].dot(psij) + ws.pA[ui].dot(cj) + e.dot(wj);
+      ws.dtau_dq(i, j) = ws.U[ui].dot(psij) + ws.pA[ui].dot(cj) + ws.oe[ui].dot(wj);
       ws.dtau_dqd(i, j) = ws.pA[ui].dot(Sj) + 2.0 * ws.U[ui].dot(cj);
       ws.M(i, j) = ws.M(j, i) = ws.U[ui].dot(Sj);
     }
     const Vector6 g =
-        cross_force(Sj, ws.oF[uj]) + ws.oIc[uj] * psij + ws.oBc[uj] * cj + ws.oEc[uj] * wj;
-    const Vector6 gv = ws.oBc[uj] * Sj + 2.0 * (ws.oIc[uj] * cj);
-    for (int i = model.joint(j).parent; i >= 0; i = model.joint(i).parent) {
+        cross_force(Sj, ws.oF[uj]) + ws.oIo[uj] * psij + ws.oBc[uj] * cj + ws.oEc[uj] * wj;
+    const Vector6 gv = ws.oBc[uj] * Sj + 2.0 * (ws.oIo[uj] * cj);
+    for (int i = model.parent(j); i >= 0; i = model.parent(i)) {
       ws.dtau_dq(i, j) = ws.oS[static_cast<size_t>(i)].dot(g);
       ws.dtau_dqd(i, j) = ws.oS[static_cast<size_t>(i)].dot(gv);
     }

@@ -18,8 +18,9 @@ Workspace::Workspace(const Model& model) {
   c.assign(n, Vector6::Zero());
   D.assign(n, 0.0);
   for (auto* vec : {&oS, &ov, &oa, &oF, &oc, &opsi}) vec->assign(n, Vector6::Zero());
-  oIc.assign(n, Matrix6::Zero());
-  oBc.assign(n, Matrix6::Zero());
+  oIo.assign(n, OriginInertia{});
+  oBc.assign(n, CompositeCoriolis{});
+  oe.assign(n, Eigen::Vector3d::Zero());
   oEc.assign(n, Eigen::Matrix<double, 6, 3>::Zero());
   u.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i) {

@@ -20,7 +20,10 @@ struct Joint {
   int parent = -1;                ///< index of the parent body (joint), -1 for the world
   SE3 placement;                  ///< parent body frame -> joint frame at q = 0
   Eigen::Vector3d axis{0, 0, 1};  ///< unit axis in the joint frame
-  bool continuous = false;        ///< revolute without position limits; q is the angle itself
+  /// 0, 1, 2 when the axis is +x, +y, +z exactly (set by Model: the joint transform then skips
+  /// Rodrigues), -1 otherwise.
+  int axis_index = -1;
+  bool continuous = false;  ///< revolute without position limits; q is the angle itself
   double lower = -std::numeric_limits<double>::infinity();          ///< rad or m
   double upper = std::numeric_limits<double>::infinity();           ///< rad or m
   double velocity_limit = std::numeric_limits<double>::infinity();  ///< rad/s or m/s
@@ -55,6 +58,8 @@ class Model {
   /// Joint support: subtree_end(i) is one past the last body in the subtree of i (bodies are in
   /// depth-first order, so the subtree of i is [i, subtree_end(i))).
   int subtree_end(int i) const { return subtree_end_[static_cast<size_t>(i)]; }
+  /// parent(i) == joint(i).parent, from a compact array: tree walks in hot loops stay in cache.
+  int parent(int i) const { return parents_[static_cast<size_t>(i)]; }
   double total_mass() const;
 
   /// Index of a frame or joint by name; throws tandem::Error naming the model if absent.
@@ -74,6 +79,7 @@ class Model {
   std::vector<Inertia> inertias_;
   std::vector<Frame> frames_;
   std::vector<int> subtree_end_;
+  std::vector<int> parents_;
   Eigen::Vector3d gravity_{0.0, 0.0, -9.81};
 };
 

@@ -153,4 +153,37 @@ struct Inertia {
   }
 };
 
+/// A spatial inertia about a frame's origin in a form that adds by components: mass (kg), first
+/// moment m c (kg m) and rotational inertia about the origin (kg m^2). Composite inertias of
+/// subtrees summed in the world frame need no transforms.
+struct OriginInertia {
+  double mass = 0.0;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotational = Eigen::Matrix3d::Zero();
+
+  /// The inertia I (given in body frame b) expressed about the origin of frame a, given aMb.
+  static OriginInertia from(const Inertia& I, const SE3& aMb) {
+    const Eigen::Vector3d c = aMb.act_point(I.com);
+    OriginInertia out;
+    out.mass = I.mass;
+    out.first_moment = I.mass * c;
+    out.rotational = aMb.R * I.inertia_com * aMb.R.transpose();
+    out.rotational += I.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    return out;
+  }
+  OriginInertia& operator+=(const OriginInertia& o) {
+    mass += o.mass;
+    first_moment += o.first_moment;
+    rotational += o.rotational;
+    return *this;
+  }
+  /// Momentum [linear; angular about the origin] of a body moving with twist m.
+  Vector6 operator*(const Vector6& m) const {
+    Vector6 h;
+    h.head<3>() = mass * m.head<3>() - first_moment.cross(m.tail<3>());
+    h.tail<3>() = rotational * m.tail<3>() + first_moment.cross(m.head<3>());
+    return h;
+  }
+};
+
 }  // namespace tandem::dynamics

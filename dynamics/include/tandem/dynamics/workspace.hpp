@@ -14,6 +14,27 @@ struct FrameWrench {
   Vector6 wrench = Vector6::Zero();  ///< [force; moment]
 };
 
+/// Composite Coriolis matrix of a subtree, B = [[0, -2 [h_lin]x], [0, B22]] (world frame; see
+/// rnea_derivatives.cpp): its linear columns vanish, so it is stored by its two non-zero blocks.
+struct CompositeCoriolis {
+  Eigen::Vector3d h_lin = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d B22 = Eigen::Matrix3d::Zero();
+
+  Vector6 operator*(const Vector6& x) const {
+    Vector6 out;
+    out.head<3>() = -2.0 * h_lin.cross(x.tail<3>());
+    out.tail<3>().noalias() = B22 * x.tail<3>();
+    return out;
+  }
+  Vector6 transpose_times(const Vector6& x) const {
+    Vector6 out;
+    out.head<3>().setZero();
+    out.tail<3>() = 2.0 * h_lin.cross(x.head<3>());
+    out.tail<3>().noalias() += B22.transpose() * x.tail<3>();
+    return out;
+  }
+};
+
 class Workspace {
  public:
   explicit Workspace(const Model& model);
@@ -38,16 +59,17 @@ class Workspace {
   std::vector<double> u;
 
   // World-frame quantities of the derivative algorithms (rnea_derivatives.hpp).
-  std::vector<Vector6> oS;    ///< motion subspace
-  std::vector<Vector6> ov;    ///< body twist
-  std::vector<Vector6> oa;    ///< body spatial acceleration, gravity included
-  std::vector<Vector6> oF;    ///< wrench transmitted by the joint (subtree sum)
-  std::vector<Vector6> oc;    ///< dS/dt = v_parent x S
-  std::vector<Vector6> opsi;  ///< a_parent x S + v_parent x dS/dt
-  std::vector<Matrix6> oIc;   ///< composite inertia of the subtree
-  std::vector<Matrix6> oBc;   ///< composite Coriolis matrix of the subtree
+  std::vector<Vector6> oS;             ///< motion subspace
+  std::vector<Vector6> ov;             ///< body twist
+  std::vector<Vector6> oa;             ///< body spatial acceleration, gravity included
+  std::vector<Vector6> oF;             ///< wrench transmitted by the joint (subtree sum)
+  std::vector<Vector6> oc;             ///< dS/dt = v_parent x S
+  std::vector<Vector6> opsi;           ///< a_parent x S + v_parent x dS/dt
+  std::vector<OriginInertia> oIo;      ///< composite inertia of the subtree
+  std::vector<CompositeCoriolis> oBc;  ///< composite Coriolis matrix of the subtree
   /// Subtree sum of the correction for world-fixed external wrenches (rnea_derivatives.cpp).
   std::vector<Eigen::Matrix<double, 6, 3>> oEc;
+  std::vector<Eigen::Vector3d> oe;  ///< oEc^T S per body
 
   Eigen::VectorXd tau;              ///< joint efforts, N m or N
   Eigen::VectorXd qdd;              ///< joint accelerations, rad/s^2 or m/s^2
