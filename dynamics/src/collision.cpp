@@ -1,5 +1,8 @@
 #include "tandem/dynamics/collision.hpp"
 
+#include "tandem/dynamics/check.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+
 namespace tandem::dynamics {
 
 bool same_or_adjacent_bodies(const Model& model, int frame_a, int frame_b) {
@@ -7,6 +10,65 @@ bool same_or_adjacent_bodies(const Model& model, int frame_a, int frame_b) {
   if (a == b) return true;
   if (a >= 0 && model.joint(a).parent == b) return true;
   return b >= 0 && model.joint(b).parent == a;
+}
+
+Eigen::Vector3d sphere_center(const Model& model, const Workspace& ws, const SphereRef& s) {
+  return frame_placement(model, ws, s.group->frame).act_point(s.sphere().center);
+}
+
+namespace {
+// Unit direction from b to a; any unit vector when the centres coincide (the distance is then
+// not differentiable; a fixed direction keeps the gradient finite).
+Eigen::Vector3d direction(const Eigen::Vector3d& ca, const Eigen::Vector3d& cb, double& norm) {
+  const Eigen::Vector3d d = ca - cb;
+  norm = d.norm();
+  return norm > 1e-12 ? Eigen::Vector3d(d / norm) : Eigen::Vector3d::UnitZ();
+}
+}  // namespace
+
+double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, const SphereRef& b,
+                       Eigen::Ref<Eigen::VectorXd> gradient) {
+  check_size("sphere_distance", "gradient", gradient.size(), model.nv());
+  double norm = 0.0;
+  const Eigen::Vector3d n =
+      direction(sphere_center(model, ws, a), sphere_center(model, ws, b), norm);
+  point_jacobian(model, ws, a.group->frame, a.sphere().center, ws.Jp_a);
+  point_jacobian(model, ws, b.group->frame, b.sphere().center, ws.Jp_b);
+  gradient.noalias() = (ws.Jp_a - ws.Jp_b).transpose() * n;
+  return norm - a.sphere().radius - b.sphere().radius;
+}
+
+void add_sphere_distance_hessian(const Model& model, Workspace& ws, const SphereRef& a,
+                                 const SphereRef& b, double weight, Eigen::Ref<Eigen::MatrixXd> H) {
+  double norm = 0.0;
+  const Eigen::Vector3d n =
+      direction(sphere_center(model, ws, a), sphere_center(model, ws, b), norm);
+  point_jacobian(model, ws, a.group->frame, a.sphere().center, ws.Jp_a);
+  point_jacobian(model, ws, b.group->frame, b.sphere().center, ws.Jp_b);
+  // d^2 |d| = J^T (I - n n^T) J / |d| + n . d^2 d, with d = c_a - c_b and J = Jp_a - Jp_b.
+  ws.Jp_a -= ws.Jp_b;
+  if (norm > 1e-12) {
+    const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) * (weight / norm);
+    H.noalias() += ws.Jp_a.transpose() * P * ws.Jp_a;
+  }
+  add_point_hessian(model, ws, a.group->frame, a.sphere().center, weight * n, H);
+  add_point_hessian(model, ws, b.group->frame, b.sphere().center, -weight * n, H);
+}
+
+double sphere_distance(const Model& model_a, Workspace& ws_a, const SphereRef& a,
+                       const Model& model_b, Workspace& ws_b, const SphereRef& b,
+                       Eigen::Ref<Eigen::VectorXd> gradient_a,
+                       Eigen::Ref<Eigen::VectorXd> gradient_b) {
+  check_size("sphere_distance", "gradient_a", gradient_a.size(), model_a.nv());
+  check_size("sphere_distance", "gradient_b", gradient_b.size(), model_b.nv());
+  double norm = 0.0;
+  const Eigen::Vector3d n =
+      direction(sphere_center(model_a, ws_a, a), sphere_center(model_b, ws_b, b), norm);
+  point_jacobian(model_a, ws_a, a.group->frame, a.sphere().center, ws_a.Jp_a);
+  point_jacobian(model_b, ws_b, b.group->frame, b.sphere().center, ws_b.Jp_a);
+  gradient_a.noalias() = ws_a.Jp_a.transpose() * n;
+  gradient_b.noalias() = -(ws_b.Jp_a.transpose() * n);
+  return norm - a.sphere().radius - b.sphere().radius;
 }
 
 }  // namespace tandem::dynamics

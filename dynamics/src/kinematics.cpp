@@ -76,4 +76,90 @@ void point_jacobian(const Model& model, const Workspace& ws, int frame,
   }
 }
 
+namespace {
+// World axis (angular part) and the point Jacobian column of joint j for a world point p.
+void joint_columns(const Workspace& ws, int j, const Eigen::Vector3d& p, Eigen::Vector3d& w,
+                   Eigen::Vector3d& jp) {
+  const Vector6 s = ws.oMi[static_cast<size_t>(j)].act_motion(ws.S[static_cast<size_t>(j)]);
+  w = s.tail<3>();
+  jp = s.head<3>() + w.cross(p);
+}
+}  // namespace
+
+void frame_jacobian_derivative(const Model& model, const Workspace& ws, int frame, int j,
+                               Eigen::Ref<Matrix6X> out) {
+  check_size("frame_jacobian_derivative", "out.cols", out.cols(), model.nv());
+  out.setZero();
+  const int body = model.frame(frame).body;
+  bool j_on_chain = false;
+  for (int k = body; k >= 0; k = model.parent(k)) j_on_chain |= (k == j);
+  if (!j_on_chain) return;
+  const Eigen::Vector3d p = frame_placement(model, ws, frame).p;
+  Eigen::Vector3d wj, jpj;
+  joint_columns(ws, j, p, wj, jpj);
+  for (int k = body; k >= 0; k = model.parent(k)) {
+    Eigen::Vector3d wk, jpk;
+    joint_columns(ws, k, p, wk, jpk);
+    // Below j on the chain (k >= j: j is an ancestor of k) the column turns with joint j; above
+    // it, only the point the column refers to moves.
+    if (k >= j) {
+      out.col(k).head<3>() = wj.cross(jpk);
+      out.col(k).tail<3>() = wj.cross(wk);
+    } else {
+      out.col(k).head<3>() = wk.cross(jpj);
+    }
+  }
+}
+
+void add_point_hessian(const Model& model, const Workspace& ws, int frame,
+                       const Eigen::Vector3d& point, const Eigen::Vector3d& weights,
+                       Eigen::Ref<Eigen::MatrixXd> H) {
+  check_size("add_point_hessian", "H.rows", H.rows(), model.nv());
+  check_size("add_point_hessian", "H.cols", H.cols(), model.nv());
+  const Eigen::Vector3d p = frame_placement(model, ws, frame).act_point(point);
+  const int body = model.frame(frame).body;
+  // d^2 p / dq_a dq_b = w_a x Jp_b for a an ancestor of (or equal to) b.
+  for (int b = body; b >= 0; b = model.parent(b)) {
+    Eigen::Vector3d wb, jpb;
+    joint_columns(ws, b, p, wb, jpb);
+    const Eigen::Vector3d jpb_weighted = jpb.cross(weights);  // w_a . (jpb x weights) below
+    for (int a = b; a >= 0; a = model.parent(a)) {
+      Eigen::Vector3d wa, jpa;
+      joint_columns(ws, a, p, wa, jpa);
+      const double h = wa.dot(jpb_weighted);  // weights . (w_a x Jp_b)
+      H(a, b) += h;
+      if (a != b) H(b, a) += h;
+    }
+  }
+}
+
+Vector6 frame_jacobian_time_variation(const Model& model, Workspace& ws,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                                      const Eigen::Ref<const Eigen::VectorXd>& qd, int frame) {
+  check_size("frame_jacobian_time_variation", "q", q.size(), model.nq());
+  check_size("frame_jacobian_time_variation", "qd", qd.size(), model.nv());
+  forward_kinematics(model, ws, q);
+  for (int i = 0; i < model.nq(); ++i) {
+    const auto ui = static_cast<size_t>(i);
+    const int p = model.parent(i);
+    const Vector6 s = ws.oMi[ui].act_motion(ws.S[ui]);
+    const Vector6 vp = p < 0 ? Vector6::Zero() : ws.ov[static_cast<size_t>(p)];
+    const Vector6 ap = p < 0 ? Vector6::Zero() : ws.oa[static_cast<size_t>(p)];
+    ws.ov[ui] = vp + s * qd[i];
+    ws.oa[ui] = ap + cross_motion(ws.ov[ui], s) * qd[i];
+  }
+  const int body = model.frame(frame).body;
+  if (body < 0) return Vector6::Zero();
+  const Vector6& v = ws.ov[static_cast<size_t>(body)];
+  const Vector6& a = ws.oa[static_cast<size_t>(body)];
+  const Eigen::Vector3d p = frame_placement(model, ws, frame).p;
+  // Spatial (world-origin) quantities to the classical acceleration of the point p.
+  const Eigen::Vector3d w = v.tail<3>();
+  const Eigen::Vector3d vp = v.head<3>() + w.cross(p);
+  Vector6 out;
+  out.head<3>() = a.head<3>() + a.tail<3>().cross(p) + w.cross(vp);
+  out.tail<3>() = a.tail<3>();
+  return out;
+}
+
 }  // namespace tandem::dynamics

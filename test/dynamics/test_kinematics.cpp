@@ -64,6 +64,58 @@ TEST_P(Kinematics, FrameJacobiansMatchFiniteDifferences) {
   }
 }
 
+TEST_P(Kinematics, SecondOrderMatchesFiniteDifferences) {
+  const auto model = build_model_from_urdf_file(GetParam());
+  Workspace ws(*model);
+  std::mt19937 rng(17);
+  const double h = 1e-6;
+  const int n = model->nv();
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd q = test::random_q(*model, rng);
+    const Eigen::VectorXd qd = test::random_vector(rng, n, 1.5);
+    for (int f = 0; f < static_cast<int>(model->frames().size()); ++f) {
+      auto jacobian_at = [&](const Eigen::VectorXd& x) {
+        forward_kinematics(*model, ws, x);
+        return Matrix6X(frame_jacobian(*model, ws, f, ReferenceFrame::kLocalWorldAligned));
+      };
+      Matrix6X dJ(6, n);
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        const Matrix6X fd = (jacobian_at(qp) - jacobian_at(qm)) / (2 * h);
+        forward_kinematics(*model, ws, q);
+        frame_jacobian_derivative(*model, ws, f, j, dJ);
+        ASSERT_LT((dJ - fd).norm(), 1e-6 * (1.0 + fd.norm())) << model->frame(f).name << " q" << j;
+      }
+      // Weighted point Hessian: the derivative of weights^T Jp.
+      const Eigen::Vector3d point(0.05, 0.1, -0.2), weights(0.3, -1.2, 0.7);
+      Eigen::Matrix3Xd Jp(3, n);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n), fdH(n, n);
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        forward_kinematics(*model, ws, qp);
+        point_jacobian(*model, ws, f, point, Jp);
+        const Eigen::VectorXd gp = Jp.transpose() * weights;
+        forward_kinematics(*model, ws, qm);
+        point_jacobian(*model, ws, f, point, Jp);
+        fdH.col(j) = (gp - Jp.transpose() * weights) / (2 * h);
+      }
+      forward_kinematics(*model, ws, q);
+      add_point_hessian(*model, ws, f, point, weights, H);
+      ASSERT_LT((H - fdH).norm(), 1e-6 * (1.0 + H.norm())) << model->frame(f).name;
+      ASSERT_LT((H - H.transpose()).norm(), 1e-12 * (1.0 + H.norm()));
+      // dJ/dt qd along q(t) = q + t qd.
+      const Matrix6X Jdot = (jacobian_at(q + h * qd) - jacobian_at(q - h * qd)) / (2 * h);
+      const Vector6 expected = Jdot * qd;
+      const Vector6 a = frame_jacobian_time_variation(*model, ws, q, qd, f);
+      ASSERT_LT((a - expected).norm(), 1e-6 * (1.0 + expected.norm())) << model->frame(f).name;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Robots, Kinematics, ::testing::ValuesIn(test::robot_urdfs()));
 
 TEST(Kinematics, WrongSizeIsAnError) {

@@ -5,6 +5,7 @@
 #include "allocation_probe.hpp"
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/aba_derivatives.hpp"
+#include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/dynamics/rnea_derivatives.hpp"
@@ -23,6 +24,10 @@ TEST(NoAllocation, Algorithms) {
     const Eigen::VectorXd qdd = test::random_vector(rng, model->nv(), 1.0);
     Eigen::Matrix3Xd Jp(3, model->nv());
     const FrameWrench w{model->frame_id(model->frames().back().name), Vector6::Ones()};
+    const SphereGroup ga{"a", w.frame, {{{0.1, 0, 0}, 0.1}}}, gb{"b", 1, {{{0, 0.2, 0}, 0.1}}};
+    Eigen::VectorXd grad(model->nv());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(model->nv(), model->nv());
+    Matrix6X dJ(6, model->nv());
     const long before = tandem::testing::allocation_count();
     forward_kinematics(*model, ws, q);
     frame_placement(*model, ws, 0);
@@ -30,6 +35,11 @@ TEST(NoAllocation, Algorithms) {
          {ReferenceFrame::kWorld, ReferenceFrame::kLocal, ReferenceFrame::kLocalWorldAligned})
       frame_jacobian(*model, ws, w.frame, rf);
     point_jacobian(*model, ws, w.frame, Eigen::Vector3d::Ones(), Jp);
+    frame_jacobian_derivative(*model, ws, w.frame, 0, dJ);
+    add_point_hessian(*model, ws, w.frame, Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(), H);
+    sphere_distance(*model, ws, {&ga, 0}, {&gb, 0}, grad);
+    add_sphere_distance_hessian(*model, ws, {&ga, 0}, {&gb, 0}, 1.0, H);
+    frame_jacobian_time_variation(*model, ws, q, qd, w.frame);
     rnea(*model, ws, q, qd, qdd, std::span(&w, 1));
     aba(*model, ws, q, qd, ws.tau, std::span(&w, 1));
     crba(*model, ws, q);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "tandem/dynamics/model.hpp"
+#include "tandem/dynamics/workspace.hpp"
 
 namespace tandem::dynamics {
 
@@ -27,6 +28,34 @@ struct CollisionModel {
   std::vector<std::pair<int, int>> self_pairs;  ///< indices into self_groups, first < second
   std::vector<SphereGroup> inter_robot_groups;
 };
+
+/// One sphere of a robot, for distance queries: the group it belongs to and its index there.
+struct SphereRef {
+  const SphereGroup* group = nullptr;
+  int index = 0;
+  const Sphere& sphere() const { return group->spheres[static_cast<size_t>(index)]; }
+};
+
+/// World position of a sphere's centre. Needs forward_kinematics.
+Eigen::Vector3d sphere_center(const Model& model, const Workspace& ws, const SphereRef& s);
+
+/// Signed distance between the surfaces of two spheres of one robot, m (negative: overlap), and
+/// its gradient with respect to q (size nv): n^T (Jp_a - Jp_b), n the unit vector from b to a.
+/// Uses ws.Jp_a, ws.Jp_b. Needs forward_kinematics.
+double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, const SphereRef& b,
+                       Eigen::Ref<Eigen::VectorXd> gradient);
+
+/// Adds weight * d^2 distance / dq^2 of the same pair to H (nv x nv). Needs forward_kinematics.
+void add_sphere_distance_hessian(const Model& model, Workspace& ws, const SphereRef& a,
+                                 const SphereRef& b, double weight, Eigen::Ref<Eigen::MatrixXd> H);
+
+/// Distance between spheres of two robots (inter-robot pairs): the same distance, with the
+/// gradient with respect to each robot's q (sizes nv_a, nv_b). Each workspace needs
+/// forward_kinematics of its own model.
+double sphere_distance(const Model& model_a, Workspace& ws_a, const SphereRef& a,
+                       const Model& model_b, Workspace& ws_b, const SphereRef& b,
+                       Eigen::Ref<Eigen::VectorXd> gradient_a,
+                       Eigen::Ref<Eigen::VectorXd> gradient_b);
 
 /// True when two frames sit on the same body or on bodies joined by one joint: their spheres
 /// touch by construction, so such pairs are never checked.

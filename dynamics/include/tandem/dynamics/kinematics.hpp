@@ -30,6 +30,25 @@ const Matrix6X& frame_jacobian(const Model& model, Workspace& ws, int frame, Ref
 void point_jacobian(const Model& model, const Workspace& ws, int frame,
                     const Eigen::Vector3d& point, Eigen::Ref<Eigen::Matrix3Xd> out);
 
+/// d J / d q_j of the kLocalWorldAligned frame Jacobian (6 x nv): column k is
+/// [w_a x Jp_b; w_a x w_k] with a the upper and b the lower of j, k on the frame's chain (Jp the
+/// frame origin's point Jacobian, w the joints' world axes). Needs forward_kinematics.
+void frame_jacobian_derivative(const Model& model, const Workspace& ws, int frame, int j,
+                               Eigen::Ref<Matrix6X> out);
+
+/// Adds sum_c weights[c] * d^2 p_c / dq^2 to H (nv x nv), p the world position of a point fixed in
+/// a frame (point in frame coordinates). The second derivative of a constraint on a point, weighted
+/// by its multipliers, is what an exact Lagrangian Hessian needs. Needs forward_kinematics.
+void add_point_hessian(const Model& model, const Workspace& ws, int frame,
+                       const Eigen::Vector3d& point, const Eigen::Vector3d& weights,
+                       Eigen::Ref<Eigen::MatrixXd> H);
+
+/// dJ/dt qd of the kLocalWorldAligned frame Jacobian: the frame origin's classical acceleration
+/// and the frame's angular acceleration when qdd = 0 (gravity excluded). Writes ws.ov, ws.oa.
+Vector6 frame_jacobian_time_variation(const Model& model, Workspace& ws,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                                      const Eigen::Ref<const Eigen::VectorXd>& qd, int frame);
+
 /// Rotation and translation of joint i at position q (parent body frame -> body frame).
 SE3 joint_transform(const Joint& joint, double q);
 

@@ -71,10 +71,12 @@ class Workspace {
   std::vector<Eigen::Matrix<double, 6, 3>> oEc;
   std::vector<Eigen::Vector3d> oe;  ///< oEc^T S per body
 
-  Eigen::VectorXd tau;              ///< joint efforts, N m or N
-  Eigen::VectorXd qdd;              ///< joint accelerations, rad/s^2 or m/s^2
-  Eigen::MatrixXd M;                ///< joint-space mass matrix
-  Matrix6X J;                       ///< frame Jacobian, 6 x nv, [linear; angular]
+  Eigen::VectorXd tau;    ///< joint efforts, N m or N
+  Eigen::VectorXd qdd;    ///< joint accelerations, rad/s^2 or m/s^2
+  Eigen::MatrixXd M;      ///< joint-space mass matrix
+  Matrix6X J;             ///< frame Jacobian, 6 x nv, [linear; angular]
+  Eigen::Matrix3Xd Jp_a;  ///< point Jacobians of collision queries, 3 x nv
+  Eigen::Matrix3Xd Jp_b;
   Eigen::MatrixXd dtau_dq;          ///< d rnea / d q, nv x nv
   Eigen::MatrixXd dtau_dqd;         ///< d rnea / d qd, nv x nv
   Eigen::MatrixXd dqdd_dq;          ///< d aba / d q, nv x nv
