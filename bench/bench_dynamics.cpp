@@ -57,9 +57,8 @@ void BM_FramePlacement(benchmark::State& state, const std::string& name) {
 void BM_FrameJacobian(benchmark::State& state, const std::string& name) {
   Case& c = get_case(name);
   for (auto _ : state) {
-    forward_kinematics(*c.model, *c.ws, c.q);
     benchmark::DoNotOptimize(
-        frame_jacobian(*c.model, *c.ws, c.frame, ReferenceFrame::kLocalWorldAligned).data());
+        frame_jacobian(*c.model, *c.ws, c.q, c.frame, ReferenceFrame::kLocalWorldAligned).data());
   }
 }
 void BM_Rnea(benchmark::State& state, const std::string& name) {

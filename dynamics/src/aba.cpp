@@ -94,16 +94,17 @@ const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
     ws.oIo[ui] = OriginInertia::from(model.inertias()[ui], ws.oMi[ui]);
-    ws.oS[ui] = ws.oMi[ui].act_motion(ws.S[ui]);
+    ws.oS[ui] = world_motion_subspace(model.joint(i), ws.oMi[ui]);
   }
   for (int i = n - 1; i >= 0; --i) {
     const auto ui = static_cast<size_t>(i);
     const int p = model.parent(i);
     if (p >= 0) ws.oIo[static_cast<size_t>(p)] += ws.oIo[ui];
     const Vector6 F = ws.oIo[ui] * ws.oS[ui];
-    for (int j = i; j >= 0; j = model.parent(j))
-      ws.M(j, i) = ws.M(i, j) = ws.oS[static_cast<size_t>(j)].dot(F);
+    // Column i, upper part: contiguous writes; the lower triangle is mirrored once below.
+    for (int j = i; j >= 0; j = model.parent(j)) ws.M(j, i) = ws.oS[static_cast<size_t>(j)].dot(F);
   }
+  ws.M.triangularView<Eigen::StrictlyLower>() = ws.M.transpose();
   return ws.M;
 }
 

@@ -49,7 +49,7 @@ const Matrix6X& frame_jacobian(const Model& model, Workspace& ws, int frame, Ref
   const Frame& fr = model.frame(frame);
   ws.J.setZero();
   for (int j = fr.body; j >= 0; j = model.parent(j))
-    ws.J.col(j) = ws.oMi[static_cast<size_t>(j)].act_motion(ws.S[static_cast<size_t>(j)]);
+    ws.J.col(j) = world_motion_subspace(model.joint(j), ws.oMi[static_cast<size_t>(j)]);
   if (rf == ReferenceFrame::kWorld) return ws.J;
   const SE3 oMf = frame_placement(model, ws, frame);
   for (int j = fr.body; j >= 0; j = model.parent(j)) {
@@ -64,6 +64,23 @@ const Matrix6X& frame_jacobian(const Model& model, Workspace& ws, int frame, Ref
   return ws.J;
 }
 
+const Matrix6X& frame_jacobian(const Model& model, Workspace& ws,
+                               const Eigen::Ref<const Eigen::VectorXd>& q, int frame,
+                               ReferenceFrame rf) {
+  check_size("frame_jacobian", "q", q.size(), model.nq());
+  // The chain from the root down to the frame's body, in increasing (parent-first) order.
+  int depth = 0;
+  for (int j = model.frame(frame).body; j >= 0; j = model.parent(j)) ws.chain[depth++] = j;
+  for (int k = depth - 1; k >= 0; --k) {
+    const int i = ws.chain[static_cast<size_t>(k)];
+    const auto ui = static_cast<size_t>(i);
+    const int p = model.parent(i);
+    ws.liMi[ui] = joint_transform(model.joint(i), q[i]);
+    ws.oMi[ui] = p < 0 ? ws.liMi[ui] : ws.oMi[static_cast<size_t>(p)] * ws.liMi[ui];
+  }
+  return frame_jacobian(model, ws, frame, rf);
+}
+
 void point_jacobian(const Model& model, const Workspace& ws, int frame,
                     const Eigen::Vector3d& point, Eigen::Ref<Eigen::Matrix3Xd> out) {
   check_size("point_jacobian", "out.cols", out.cols(), model.nv());
@@ -71,16 +88,16 @@ void point_jacobian(const Model& model, const Workspace& ws, int frame,
   const Eigen::Vector3d p = frame_placement(model, ws, frame).act_point(point);
   out.setZero();
   for (int j = fr.body; j >= 0; j = model.parent(j)) {
-    const Vector6 s = ws.oMi[static_cast<size_t>(j)].act_motion(ws.S[static_cast<size_t>(j)]);
+    const Vector6 s = world_motion_subspace(model.joint(j), ws.oMi[static_cast<size_t>(j)]);
     out.col(j) = s.head<3>() + s.tail<3>().cross(p);
   }
 }
 
 namespace {
 // World axis (angular part) and the point Jacobian column of joint j for a world point p.
-void joint_columns(const Workspace& ws, int j, const Eigen::Vector3d& p, Eigen::Vector3d& w,
-                   Eigen::Vector3d& jp) {
-  const Vector6 s = ws.oMi[static_cast<size_t>(j)].act_motion(ws.S[static_cast<size_t>(j)]);
+void joint_columns(const Model& model, const Workspace& ws, int j, const Eigen::Vector3d& p,
+                   Eigen::Vector3d& w, Eigen::Vector3d& jp) {
+  const Vector6 s = world_motion_subspace(model.joint(j), ws.oMi[static_cast<size_t>(j)]);
   w = s.tail<3>();
   jp = s.head<3>() + w.cross(p);
 }
@@ -96,10 +113,10 @@ void frame_jacobian_derivative(const Model& model, const Workspace& ws, int fram
   if (!j_on_chain) return;
   const Eigen::Vector3d p = frame_placement(model, ws, frame).p;
   Eigen::Vector3d wj, jpj;
-  joint_columns(ws, j, p, wj, jpj);
+  joint_columns(model, ws, j, p, wj, jpj);
   for (int k = body; k >= 0; k = model.parent(k)) {
     Eigen::Vector3d wk, jpk;
-    joint_columns(ws, k, p, wk, jpk);
+    joint_columns(model, ws, k, p, wk, jpk);
     // Below j on the chain (k >= j: j is an ancestor of k) the column turns with joint j; above
     // it, only the point the column refers to moves.
     if (k >= j) {
@@ -121,11 +138,11 @@ void add_point_hessian(const Model& model, const Workspace& ws, int frame,
   // d^2 p / dq_a dq_b = w_a x Jp_b for a an ancestor of (or equal to) b.
   for (int b = body; b >= 0; b = model.parent(b)) {
     Eigen::Vector3d wb, jpb;
-    joint_columns(ws, b, p, wb, jpb);
+    joint_columns(model, ws, b, p, wb, jpb);
     const Eigen::Vector3d jpb_weighted = jpb.cross(weights);  // w_a . (jpb x weights) below
     for (int a = b; a >= 0; a = model.parent(a)) {
       Eigen::Vector3d wa, jpa;
-      joint_columns(ws, a, p, wa, jpa);
+      joint_columns(model, ws, a, p, wa, jpa);
       const double h = wa.dot(jpb_weighted);  // weights . (w_a x Jp_b)
       H(a, b) += h;
       if (a != b) H(b, a) += h;
@@ -142,7 +159,7 @@ Vector6 frame_jacobian_time_variation(const Model& model, Workspace& ws,
   for (int i = 0; i < model.nq(); ++i) {
     const auto ui = static_cast<size_t>(i);
     const int p = model.parent(i);
-    const Vector6 s = ws.oMi[ui].act_motion(ws.S[ui]);
+    const Vector6 s = world_motion_subspace(model.joint(i), ws.oMi[ui]);
     const Vector6 vp = p < 0 ? Vector6::Zero() : ws.ov[static_cast<size_t>(p)];
     const Vector6 ap = p < 0 ? Vector6::Zero() : ws.oa[static_cast<size_t>(p)];
     ws.ov[ui] = vp + s * qd[i];

@@ -19,10 +19,13 @@ Workspace::Workspace(const Model& model) {
   D.assign(n, 0.0);
   for (auto* vec : {&oS, &ov, &oa, &oF, &oc, &opsi}) vec->assign(n, Vector6::Zero());
   oIo.assign(n, OriginInertia{});
+  oIb.assign(n, OriginInertia{});
+  of0.assign(n, Vector6::Zero());
   oBc.assign(n, CompositeCoriolis{});
   oe.assign(n, Eigen::Vector3d::Zero());
   oEc.assign(n, Eigen::Matrix<double, 6, 3>::Zero());
   u.assign(n, 0.0);
+  chain.assign(n, -1);
   for (size_t i = 0; i < n; ++i) {
     const Joint& j = model.joints()[i];
     if (j.type == JointType::kRevolute)
@@ -33,6 +36,7 @@ Workspace::Workspace(const Model& model) {
   }
   tau = Eigen::VectorXd::Zero(model.nv());
   qdd = Eigen::VectorXd::Zero(model.nv());
+  u_vec = Eigen::VectorXd::Zero(model.nv());
   M = Eigen::MatrixXd::Zero(model.nv(), model.nv());
   J = Matrix6X::Zero(6, model.nv());
   Jp_a = Eigen::Matrix3Xd::Zero(3, model.nv());

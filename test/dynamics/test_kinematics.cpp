@@ -40,6 +40,11 @@ TEST_P(Kinematics, FrameJacobiansMatchFiniteDifferences) {
       const SE3 T = frame_placement(*model, ws, f);
       const Matrix6X J = frame_jacobian(*model, ws, f, ReferenceFrame::kLocalWorldAligned);
       ASSERT_LT((J - fd).norm(), 1e-7 * (1.0 + J.norm())) << model->frame(f).name;
+      // The one-call form walks only the frame's chain and must agree.
+      Workspace fresh(*model);
+      EXPECT_LT(
+          (frame_jacobian(*model, fresh, q, f, ReferenceFrame::kLocalWorldAligned) - J).norm(),
+          1e-14 * (1.0 + J.norm()));
       // The other reference frames are the same motion seen differently.
       const Matrix6X Jl = frame_jacobian(*model, ws, f, ReferenceFrame::kLocal);
       Matrix6X Jl_expected(6, model->nv());

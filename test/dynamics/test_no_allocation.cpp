@@ -36,6 +36,7 @@ TEST(NoAllocation, Algorithms) {
       frame_jacobian(*model, ws, w.frame, rf);
     point_jacobian(*model, ws, w.frame, Eigen::Vector3d::Ones(), Jp);
     frame_jacobian_derivative(*model, ws, w.frame, 0, dJ);
+    frame_jacobian(*model, ws, q, w.frame, ReferenceFrame::kLocal);
     add_point_hessian(*model, ws, w.frame, Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(), H);
     sphere_distance(*model, ws, {&ga, 0}, {&gb, 0}, grad);
     add_sphere_distance_hessian(*model, ws, {&ga, 0}, {&gb, 0}, 1.0, H);

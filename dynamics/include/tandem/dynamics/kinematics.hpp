@@ -25,6 +25,12 @@ SE3 frame_placement(const Model& model, const Workspace& ws, int frame);
 /// move the frame are zero. Writes ws.J. Needs forward_kinematics first.
 const Matrix6X& frame_jacobian(const Model& model, Workspace& ws, int frame, ReferenceFrame rf);
 
+/// The same after forward kinematics along the frame's chain only (cheaper on branched robots);
+/// bodies off the chain keep stale placements in ws.oMi.
+const Matrix6X& frame_jacobian(const Model& model, Workspace& ws,
+                               const Eigen::Ref<const Eigen::VectorXd>& q, int frame,
+                               ReferenceFrame rf);
+
 /// 3 x nv Jacobian of the world velocity of a point fixed in a frame (point in frame
 /// coordinates, m). Needs forward_kinematics first.
 void point_jacobian(const Model& model, const Workspace& ws, int frame,
@@ -51,5 +57,21 @@ Vector6 frame_jacobian_time_variation(const Model& model, Workspace& ws,
 
 /// Rotation and translation of joint i at position q (parent body frame -> body frame).
 SE3 joint_transform(const Joint& joint, double q);
+
+/// A joint's motion subspace in world coordinates (at the world origin), given its body's pose:
+/// for a coordinate axis a column of oMi.R, without a matrix product.
+inline Vector6 world_motion_subspace(const Joint& joint, const SE3& oMi) {
+  Vector6 s;
+  const Eigen::Vector3d axis =
+      joint.axis_index >= 0 ? Eigen::Vector3d(oMi.R.col(joint.axis_index)) : oMi.R * joint.axis;
+  if (joint.type == JointType::kRevolute) {
+    s.head<3>() = oMi.p.cross(axis);
+    s.tail<3>() = axis;
+  } else {
+    s.head<3>() = axis;
+    s.tail<3>().setZero();
+  }
+  return s;
+}
 
 }  // namespace tandem::dynamics

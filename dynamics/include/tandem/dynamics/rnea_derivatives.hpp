@@ -17,4 +17,23 @@ void rnea_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const 
                       const Eigen::Ref<const Eigen::VectorXd>& qdd,
                       std::span<const FrameWrench> wrenches = {});
 
+namespace internal {
+// The passes of rnea_derivatives, shared with aba_derivatives (which solves for qdd between
+// them instead of running ABA first).
+/// Placements, twists, per-body inertias, bias forces (with the wrenches) and the subtree sums
+/// of inertia and Coriolis blocks: everything that does not depend on qdd.
+void derivative_kinematics(const Model& model, Workspace& ws,
+                           const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& qd,
+                           std::span<const FrameWrench> wrenches);
+/// Accelerations and subtree forces for qdd; writes ws.tau.
+void derivative_forces(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& qd,
+                       const Eigen::Ref<const Eigen::VectorXd>& qdd);
+/// ws.M from the composite inertias.
+void mass_matrix_from_composites(const Model& model, Workspace& ws);
+/// ws.dtau_dq and ws.dtau_dqd from the passes above.
+void derivative_fill(const Model& model, Workspace& ws);
+}  // namespace internal
+
 }  // namespace tandem::dynamics

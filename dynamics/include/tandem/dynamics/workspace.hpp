@@ -57,6 +57,7 @@ class Workspace {
   std::vector<Vector6> c;
   std::vector<double> D;
   std::vector<double> u;
+  std::vector<int> chain;  ///< a frame's supporting joints (frame_jacobian with q)
 
   // World-frame quantities of the derivative algorithms (rnea_derivatives.hpp).
   std::vector<Vector6> oS;             ///< motion subspace
@@ -65,6 +66,8 @@ class Workspace {
   std::vector<Vector6> oF;             ///< wrench transmitted by the joint (subtree sum)
   std::vector<Vector6> oc;             ///< dS/dt = v_parent x S
   std::vector<Vector6> opsi;           ///< a_parent x S + v_parent x dS/dt
+  std::vector<OriginInertia> oIb;      ///< inertia of the body alone
+  std::vector<Vector6> of0;            ///< body bias force v x* I v minus external wrenches
   std::vector<OriginInertia> oIo;      ///< composite inertia of the subtree
   std::vector<CompositeCoriolis> oBc;  ///< composite Coriolis matrix of the subtree
   /// Subtree sum of the correction for world-fixed external wrenches (rnea_derivatives.cpp).
@@ -72,6 +75,7 @@ class Workspace {
   std::vector<Eigen::Vector3d> oe;  ///< oEc^T S per body
 
   Eigen::VectorXd tau;    ///< joint efforts, N m or N
+  Eigen::VectorXd u_vec;  ///< scratch vector of size nv
   Eigen::VectorXd qdd;    ///< joint accelerations, rad/s^2 or m/s^2
   Eigen::MatrixXd M;      ///< joint-space mass matrix
   Matrix6X J;             ///< frame Jacobian, 6 x nv, [linear; angular]
