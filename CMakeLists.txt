@@ -35,6 +35,7 @@ endif()
 add_subdirectory(lcmtypes)
 add_subdirectory(dynamics)
 add_subdirectory(description)
+add_subdirectory(planner)
 add_subdirectory(apps)
 
 if(TANDEM_BUILD_TESTS)

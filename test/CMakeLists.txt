@@ -15,6 +15,7 @@ add_subdirectory(lcmtypes)
 add_subdirectory(net)
 add_subdirectory(dynamics)
 add_subdirectory(description)
+add_subdirectory(planner)
 add_subdirectory(config)
 
 # The code is formatted with the one .clang-format at the root.

@@ -1,0 +1,5 @@
+add_library(tandem_planner src/ik.cpp)
+add_library(tandem::planner ALIAS tandem_planner)
+target_include_directories(tandem_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tandem_planner PUBLIC tandem::description tandem::dynamics
+                                     PRIVATE tandem::warnings)

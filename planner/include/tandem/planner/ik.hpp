@@ -1,0 +1,46 @@
+#pragma once
+// Inverse kinematics for initial guesses: damped least squares on the TCP poses of one robot,
+// within joint limits, from several seeds. It also decides reachability before any OCP is built,
+// so that a goal outside the workspace is reported in milliseconds instead of Ipopt failing
+// slowly.
+#include <vector>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/dynamics/workspace.hpp"
+
+namespace tandem::planner {
+
+/// A desired world pose of one frame (a TCP).
+struct FrameTarget {
+  int frame = -1;
+  dynamics::SE3 pose;
+};
+
+struct IkOptions {
+  int max_iterations = 200;
+  int restarts = 8;                     ///< random seeds tried after the given one
+  double position_tolerance = 1e-6;     ///< m
+  double orientation_tolerance = 1e-6;  ///< rad
+  double damping = 1e-3;                ///< Levenberg-Marquardt damping (m or rad)^2
+  unsigned seed = 1;                    ///< for the random restarts
+};
+
+struct IkResult {
+  Eigen::VectorXd q;
+  bool converged = false;
+  double position_error = 0.0;     ///< worst over the targets, m
+  double orientation_error = 0.0;  ///< worst over the targets, rad
+  int iterations = 0;              ///< total over the seeds tried
+};
+
+/// Joint positions that put every target frame at its pose, starting from q_seed (size nq) and,
+/// if that fails, from random configurations within the limits. Positions stay within the
+/// joint limits. Not converged means: no seed reached the tolerances (the closest is returned).
+IkResult solve_ik(const dynamics::Model& model, dynamics::Workspace& ws,
+                  const std::vector<FrameTarget>& targets, const Eigen::VectorXd& q_seed,
+                  const IkOptions& options = {});
+
+/// Rotation error as a rotation vector (axis * angle, world axes) that takes R to R_target.
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_target);
+
+}  // namespace tandem::planner
