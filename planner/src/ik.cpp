@@ -31,11 +31,13 @@ void residual(const dynamics::Model& model, dynamics::Workspace& ws,
     const dynamics::SE3 T = dynamics::frame_placement(model, ws, targets[t].frame);
     const auto r = static_cast<Eigen::Index>(6 * t);
     e.segment<3>(r) = targets[t].pose.p - T.p;
-    e.segment<3>(r + 3) = rotation_error(T.R, targets[t].pose.R);
+    e.segment<3>(r + 3) =
+        targets[t].orientation ? rotation_error(T.R, targets[t].pose.R) : Eigen::Vector3d::Zero();
     pos_err = std::max(pos_err, e.segment<3>(r).norm());
     rot_err = std::max(rot_err, e.segment<3>(r + 3).norm());
     J.middleRows<6>(r) = dynamics::frame_jacobian(model, ws, targets[t].frame,
                                                   dynamics::ReferenceFrame::kLocalWorldAligned);
+    if (!targets[t].orientation) J.middleRows<3>(r + 3).setZero();
   }
 }
 

@@ -14,6 +14,7 @@ namespace tandem::planner {
 struct FrameTarget {
   int frame = -1;
   dynamics::SE3 pose;
+  bool orientation = true;  ///< false: only the position is prescribed
 };
 
 struct IkOptions {

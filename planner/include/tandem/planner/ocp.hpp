@@ -1,0 +1,56 @@
+#pragma once
+// The paper's time-optimal OCP (eq. 12-17) for the integrator-chain model (INT, eq. 10: u = qdd),
+// transcribed by trapezoidal direct collocation with a free final time, solved by Ipopt with an
+// exact sparse constraint Jacobian. This first transcription covers one phase per robot ending at
+// terminal TCP poses with zero velocity, within the URDF position and velocity limits and the
+// robot YAML's acceleration limits; collisions, cooperation, Hermite-Simpson, FD and multiple
+// shooting build on it.
+#include <string>
+#include <vector>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/planner/ik.hpp"
+
+namespace tandem::planner {
+
+enum class Cost {
+  kTime,           ///< J1 = t_f
+  kTimeAndEffort,  ///< J2 = t_f + integral of u^T Q u, Q = effort_weight * I
+};
+
+/// One robot of the problem: where it starts (at rest) and where its TCPs must end.
+struct OcpRobot {
+  const description::RobotDescription* robot = nullptr;
+  Eigen::VectorXd q0;                ///< start positions, size nq, within limits
+  std::vector<FrameTarget> targets;  ///< terminal TCP poses
+};
+
+struct OcpSettings {
+  int intervals = 40;  ///< N: knots are N + 1
+  Cost cost = Cost::kTimeAndEffort;
+  double effort_weight = 1e-8;  ///< Q = effort_weight * I (the paper's INT value)
+  double tolerance = 1e-6;      ///< Ipopt tol
+  int max_iterations = 500;
+  double max_final_time = 60.0;  ///< s, upper bound of t_f
+  int print_level = 0;           ///< Ipopt's, 0 = silent
+};
+
+enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
+
+struct OcpSolution {
+  OcpStatus status = OcpStatus::kSolverFailed;
+  std::string message;   ///< why, in words, when not solved
+  int ipopt_status = 0;  ///< Ipopt's ApplicationReturnStatus
+  int iterations = 0;
+  double solve_time = 0.0;  ///< s, wall clock of Ipopt
+  double t_opt = 0.0;       ///< s
+  Eigen::VectorXd times;    ///< knot times from 0 to t_opt, size N + 1
+  /// Per robot, (N + 1) x nq: positions, velocities, accelerations at the knots.
+  std::vector<Eigen::MatrixXd> q, qd, qdd;
+};
+
+/// Solves the OCP. Bad input (sizes, a start outside the limits) gives status kInvalidStart, a
+/// target that inverse kinematics cannot reach kUnreachable, both before Ipopt runs.
+OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& settings = {});
+
+}  // namespace tandem::planner

@@ -1,0 +1,360 @@
+#include "tandem/planner/ocp.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/planner/pose_error.hpp"
+
+namespace tandem::planner {
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// Variables, knot after knot: [q (nt), qd (nt), u (nt)] for k = 0..N, then t_f. The robots are
+// stacked in each block (robot r at offset_[r]), so every defect row touches one joint.
+// Constraints: trapezoidal defects (2 nt per interval), then per terminal target its position
+// (3 rows) and, when prescribed, quaternion vector (3) and branch inequality (1).
+class IntTrapezoidalNlp : public Ipopt::TNLP {
+ public:
+  IntTrapezoidalNlp(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
+                    const std::vector<Eigen::VectorXd>& q_goal)
+      : robots_(robots), settings_(settings), q_goal_(q_goal), N_(settings.intervals) {
+    for (const auto& r : robots_) {
+      offset_.push_back(nt_);
+      nt_ += r.robot->model->nv();
+      ws_.emplace_back(*r.robot->model);
+      for (const auto& t : r.targets) {
+        target_row_.push_back(N_ * 2 * nt_ + pose_rows_);
+        target_size_.push_back(t.orientation ? 7 : 3);
+        pose_rows_ += target_size_.back();
+      }
+    }
+    targets_ = static_cast<int>(target_row_.size());
+    block_ = 3 * nt_;
+    n_ = (N_ + 1) * block_ + 1;
+    m_ = N_ * 2 * nt_ + pose_rows_;
+    build_jacobian_structure();
+  }
+
+  OcpSolution solution;
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = n_;
+    m = m_;
+    nnz_jac_g = static_cast<Index>(jac_rows_.size());
+    nnz_h_lag = 0;
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    for (int k = 0; k <= N_; ++k) {
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        const auto& model = *robots_[r].robot->model;
+        const Eigen::VectorXd& acc = robots_[r].robot->acceleration_limits;
+        for (int j = 0; j < model.nv(); ++j) {
+          const auto& joint = model.joint(j);
+          const int iq = q_index(k, static_cast<int>(r), j);
+          // The start is fixed through its bounds (Ipopt removes fixed variables); the end is
+          // at rest.
+          x_l[iq] = k == 0 ? robots_[r].q0[j] : joint.lower;
+          x_u[iq] = k == 0 ? robots_[r].q0[j] : joint.upper;
+          const bool at_rest = k == 0 || k == N_;
+          x_l[iq + nt_] = at_rest ? 0.0 : -joint.velocity_limit;
+          x_u[iq + nt_] = at_rest ? 0.0 : joint.velocity_limit;
+          x_l[iq + 2 * nt_] = -acc[j];
+          x_u[iq + 2 * nt_] = acc[j];
+        }
+      }
+    }
+    x_l[n_ - 1] = 1e-3;
+    x_u[n_ - 1] = settings_.max_final_time;
+    for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
+    for (int t = 0; t < targets_; ++t) {
+      if (target_size_[static_cast<size_t>(t)] < 7) continue;
+      const int row = target_row_[static_cast<size_t>(t)] + 6;
+      g_l[row] = kOrientationBranchBound;
+      g_u[row] = 2e19;  // Ipopt's infinity
+    }
+    return true;
+  }
+
+  bool get_starting_point(Index, bool, Number* x, bool, Number*, Number*, Index, bool,
+                          Number*) override {
+    // A smooth rest-to-rest blend q0 -> IK solution, q(s) = q0 + (3 s^2 - 2 s^3) dq, over the
+    // slowest joint's bang-bang time stretched by 1.25 so that its peak acceleration (6 dq /
+    // T^2 for the blend) stays within the limit reached by bang-bang (4 dq / T^2).
+    double T = 0.1;
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const auto& model = *robots_[r].robot->model;
+      for (int j = 0; j < model.nv(); ++j) {
+        const double d = std::abs(q_goal_[r][j] - robots_[r].q0[j]);
+        const double a = robots_[r].robot->acceleration_limits[j];
+        const double v = model.joint(j).velocity_limit;
+        T = std::max(T, d <= v * v / a ? 2.0 * std::sqrt(d / a) : d / v + v / a);
+      }
+    }
+    T = std::min(1.25 * T, settings_.max_final_time);
+    for (int k = 0; k <= N_; ++k) {
+      const double s = static_cast<double>(k) / N_;
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
+          const double dq = q_goal_[r][j] - robots_[r].q0[j];
+          const int iq = q_index(k, static_cast<int>(r), j);
+          x[iq] = robots_[r].q0[j] + (3 * s * s - 2 * s * s * s) * dq;
+          x[iq + nt_] = (6 * s - 6 * s * s) * dq / T;
+          x[iq + 2 * nt_] = (6 - 12 * s) * dq / (T * T);
+        }
+      }
+    }
+    x[n_ - 1] = T;
+    return true;
+  }
+
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    f = x[n_ - 1];
+    if (settings_.cost == Cost::kTimeAndEffort) f += x[n_ - 1] / N_ * effort_sum(x);
+    return true;
+  }
+
+  bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
+    std::fill(grad, grad + n_, 0.0);
+    grad[n_ - 1] = 1.0;
+    if (settings_.cost != Cost::kTimeAndEffort) return true;
+    const double T = x[n_ - 1], w = settings_.effort_weight;
+    for (int k = 0; k <= N_; ++k) {
+      const double end = (k == 0 || k == N_) ? 0.5 : 1.0;  // trapezoidal quadrature weights
+      for (int j = 0; j < nt_; ++j) {
+        const int iu = k * block_ + 2 * nt_ + j;
+        grad[iu] = 2.0 * T / N_ * end * w * x[iu];
+      }
+    }
+    grad[n_ - 1] += effort_sum(x) / N_;
+    return true;
+  }
+
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    const double h = x[n_ - 1] / N_;
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < nt_; ++j) {
+        const int a = k * block_ + j, b = a + block_;
+        const int row = k * 2 * nt_ + j;
+        g[row] = x[b] - x[a] - 0.5 * h * (x[a + nt_] + x[b + nt_]);
+        g[row + nt_] = x[b + nt_] - x[a + nt_] - 0.5 * h * (x[a + 2 * nt_] + x[b + 2 * nt_]);
+      }
+    }
+    if (!terminal_poses(x)) return false;
+    for (size_t t = 0; t < errors_.size(); ++t)
+      for (int i = 0; i < target_size_[t]; ++i) g[target_row_[t] + i] = errors_[t].value[i];
+    return true;
+  }
+
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
+                  Number* values) override {
+    if (!values) {
+      for (Index i = 0; i < nele; ++i) {
+        rows[i] = jac_rows_[static_cast<size_t>(i)];
+        cols[i] = jac_cols_[static_cast<size_t>(i)];
+      }
+      return true;
+    }
+    const double h = x[n_ - 1] / N_;
+    Index e = 0;
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < nt_; ++j) {
+        const int a = k * block_ + j, b = a + block_;
+        // position defect: q_a, q_b, qd_a, qd_b, t_f
+        values[e++] = -1.0;
+        values[e++] = 1.0;
+        values[e++] = -0.5 * h;
+        values[e++] = -0.5 * h;
+        values[e++] = -0.5 / N_ * (x[a + nt_] + x[b + nt_]);
+        // velocity defect: qd_a, qd_b, u_a, u_b, t_f
+        values[e++] = -1.0;
+        values[e++] = 1.0;
+        values[e++] = -0.5 * h;
+        values[e++] = -0.5 * h;
+        values[e++] = -0.5 / N_ * (x[a + 2 * nt_] + x[b + 2 * nt_]);
+      }
+    }
+    if (!terminal_poses(x)) return false;
+    size_t t = 0;
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (size_t i = 0; i < robots_[r].targets.size(); ++i, ++t)
+        for (int row = 0; row < target_size_[t]; ++row)
+          for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
+            values[e++] = errors_[t].jacobian(row, j);
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*,
+                         Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    solution.t_opt = x[n_ - 1];
+    solution.times = Eigen::VectorXd::LinSpaced(N_ + 1, 0.0, solution.t_opt);
+    solution.q.clear();
+    solution.qd.clear();
+    solution.qdd.clear();
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const int nv = robots_[r].robot->model->nv();
+      Eigen::MatrixXd q(N_ + 1, nv), qd(N_ + 1, nv), u(N_ + 1, nv);
+      for (int k = 0; k <= N_; ++k)
+        for (int j = 0; j < nv; ++j) {
+          const int iq = q_index(k, static_cast<int>(r), j);
+          q(k, j) = x[iq];
+          qd(k, j) = x[iq + nt_];
+          u(k, j) = x[iq + 2 * nt_];
+        }
+      solution.q.push_back(std::move(q));
+      solution.qd.push_back(std::move(qd));
+      solution.qdd.push_back(std::move(u));
+    }
+  }
+
+ private:
+  int q_index(int k, int r, int j) const {
+    return k * block_ + offset_[static_cast<size_t>(r)] + j;
+  }
+
+  double effort_sum(const Number* x) const {
+    double sum = 0.0;
+    for (int k = 0; k <= N_; ++k) {
+      const double end = (k == 0 || k == N_) ? 0.5 : 1.0;
+      for (int j = 0; j < nt_; ++j) {
+        const double u = x[k * block_ + 2 * nt_ + j];
+        sum += end * u * u;
+      }
+    }
+    return settings_.effort_weight * sum;
+  }
+
+  // Pose errors of every target at the last knot into errors_; false on a non-finite iterate.
+  bool terminal_poses(const Number* x) {
+    errors_.resize(static_cast<size_t>(targets_));
+    size_t t = 0;
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const auto& model = *robots_[r].robot->model;
+      const Eigen::Map<const Eigen::VectorXd> q(x + q_index(N_, static_cast<int>(r), 0),
+                                                model.nq());
+      if (!q.allFinite()) return false;
+      dynamics::forward_kinematics(model, ws_[r], q);
+      for (const auto& target : robots_[r].targets)
+        pose_error(model, ws_[r], target.frame, target.pose, errors_[t++]);
+    }
+    return true;
+  }
+
+  void build_jacobian_structure() {
+    auto add = [this](int row, int col) {
+      jac_rows_.push_back(row);
+      jac_cols_.push_back(col);
+    };
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < nt_; ++j) {
+        const int a = k * block_ + j, b = a + block_;
+        const int row = k * 2 * nt_ + j;
+        for (int col : {a, b, a + nt_, b + nt_, n_ - 1}) add(row, col);
+        for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, n_ - 1}) add(row + nt_, col);
+      }
+    }
+    size_t t = 0;
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (size_t i = 0; i < robots_[r].targets.size(); ++i, ++t)
+        for (int row = 0; row < target_size_[t]; ++row)
+          for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
+            add(target_row_[t] + row, q_index(N_, static_cast<int>(r), j));
+  }
+
+  const std::vector<OcpRobot>& robots_;
+  const OcpSettings& settings_;
+  const std::vector<Eigen::VectorXd>& q_goal_;
+  const int N_;
+  int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, targets_ = 0, pose_rows_ = 0;
+  std::vector<int> target_row_, target_size_;  ///< first row and row count of each target
+  std::vector<int> offset_;
+  std::vector<dynamics::Workspace> ws_;
+  std::vector<PoseError> errors_;
+  std::vector<Index> jac_rows_, jac_cols_;
+};
+
+std::string describe_start_problem(const OcpRobot& r) {
+  const auto& model = *r.robot->model;
+  if (r.q0.size() != model.nq())
+    return "robot '" + r.robot->name + "': start has " + std::to_string(r.q0.size()) +
+           " positions, expected " + std::to_string(model.nq());
+  for (int j = 0; j < model.nq(); ++j) {
+    const auto& joint = model.joint(j);
+    if (!std::isfinite(r.q0[j]) || r.q0[j] < joint.lower || r.q0[j] > joint.upper) {
+      std::ostringstream s;
+      s << "robot '" << r.robot->name << "': start position of joint '" << joint.name
+        << "' = " << r.q0[j] << " is outside its limits [" << joint.lower << ", " << joint.upper
+        << "]";
+      return s.str();
+    }
+  }
+  if (r.targets.empty()) return "robot '" + r.robot->name + "': no target";
+  return "";
+}
+
+}  // namespace
+
+OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& settings) {
+  OcpSolution failed;
+  if (robots.empty() || settings.intervals < 2) {
+    failed.status = OcpStatus::kInvalidStart;
+    failed.message = robots.empty() ? "no robot" : "intervals must be >= 2";
+    return failed;
+  }
+  std::vector<Eigen::VectorXd> q_goal;
+  for (const auto& r : robots) {
+    const std::string problem = describe_start_problem(r);
+    if (!problem.empty()) {
+      failed.status = OcpStatus::kInvalidStart;
+      failed.message = problem;
+      return failed;
+    }
+    dynamics::Workspace ws(*r.robot->model);
+    const IkResult ik = solve_ik(*r.robot->model, ws, r.targets, r.q0);
+    if (!ik.converged) {
+      std::ostringstream s;
+      s << "robot '" << r.robot->name << "': target out of reach (closest pose found is "
+        << ik.position_error << " m and " << ik.orientation_error << " rad away)";
+      failed.status = OcpStatus::kUnreachable;
+      failed.message = s.str();
+      return failed;
+    }
+    q_goal.push_back(ik.q);
+  }
+
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = new IntTrapezoidalNlp(robots, settings, q_goal);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetIntegerValue("print_level", settings.print_level);
+  app->Options()->SetNumericValue("tol", settings.tolerance);
+  app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
+  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    failed.message = "Ipopt could not be initialised";
+    return failed;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  OcpSolution solution = nlp->solution;
+  solution.solve_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  solution.ipopt_status = static_cast<int>(status);
+  solution.iterations = Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
+  const bool ok = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  solution.status = ok ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
+  if (!ok) solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
+  return solution;
+}
+
+}  // namespace tandem::planner

@@ -1,0 +1,128 @@
+// The INT + trapezoidal OCP: a problem with a known time-optimal answer (bang-bang), a reach of
+// robot A verified against the constraints, and bad problems reported before Ipopt runs.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/dynamics/urdf.hpp"
+#include "tandem/planner/ocp.hpp"
+#include "tandem/planner/pose_error.hpp"
+
+namespace tandem::planner {
+namespace {
+
+// One prismatic joint along x, velocity limit far away: rest-to-rest in minimum time over d with
+// |qdd| <= a is bang-bang with t_f = 2 sqrt(d / a).
+description::RobotDescription slider(double a_max) {
+  description::RobotDescription robot;
+  robot.name = "slider";
+  robot.model = dynamics::build_model_from_urdf_string(R"(<robot name='slider'>
+    <link name='world'/>
+    <link name='cart'><inertial><mass value='1'/>
+      <inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>
+    <link name='tool'/>
+    <joint name='x' type='prismatic'><parent link='world'/><child link='cart'/>
+      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
+    <joint name='tool_joint' type='fixed'><parent link='cart'/><child link='tool'/></joint>
+  </robot>)",
+                                                       "slider");
+  robot.tcp_frames = {robot.model->frame_id("tool")};
+  robot.acceleration_limits = Eigen::VectorXd::Constant(1, a_max);
+  return robot;
+}
+
+TEST(Ocp, BangBangRestToRest) {
+  const auto robot = slider(2.0);
+  auto solve = [&](double d, int intervals) {
+    dynamics::SE3 goal;
+    goal.p = {d, 0.0, 0.0};
+    OcpSettings settings;
+    settings.cost = Cost::kTime;
+    settings.tolerance = 1e-10;
+    settings.intervals = intervals;
+    const OcpSolution s =
+        solve_ocp({{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}},
+                  settings);
+    EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
+    EXPECT_NEAR(s.q[0](intervals, 0), d, 1e-8);
+    return s.t_opt;
+  };
+  for (const double d : {0.5, 2.0}) {
+    const double exact = 2.0 * std::sqrt(d / 2.0);
+    // Trapezoidal collocation interpolates u linearly across the switch, which costs
+    // t_f / N^2 (measured); N = 200 brings it below 1e-4, and the error falls as 1 / N^2.
+    EXPECT_NEAR(solve(d, 200), exact, 1e-4) << "d = " << d;
+    const double e50 = solve(d, 50) - exact, e100 = solve(d, 100) - exact;
+    EXPECT_GT(e50, 0.0);
+    EXPECT_NEAR(e50 / e100, 4.0, 0.2);
+  }
+}
+
+TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  Eigen::VectorXd q_target = *robot.home;
+  for (int j = 0; j < model.nq(); ++j) q_target[j] += u(rng);
+  q_target = q_target.cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
+  dynamics::forward_kinematics(model, ws, q_target);
+  const int tcp = robot.tcp_frames[0];
+  const dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
+
+  OcpSettings settings;
+  const OcpSolution s = solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  EXPECT_GT(s.t_opt, 0.1);
+  const int N = settings.intervals;
+  const double h = s.t_opt / N;
+  const Eigen::MatrixXd &q = s.q[0], &qd = s.qd[0], &qdd = s.qdd[0];
+  double worst_defect = 0.0, worst_bound = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    if (k < N) {
+      worst_defect =
+          std::max(worst_defect, (q.row(k + 1) - q.row(k) - 0.5 * h * (qd.row(k) + qd.row(k + 1)))
+                                     .lpNorm<Eigen::Infinity>());
+      worst_defect = std::max(worst_defect,
+                              (qd.row(k + 1) - qd.row(k) - 0.5 * h * (qdd.row(k) + qdd.row(k + 1)))
+                                  .lpNorm<Eigen::Infinity>());
+    }
+    for (int j = 0; j < model.nv(); ++j) {
+      const auto& joint = model.joint(j);
+      worst_bound = std::max({worst_bound, joint.lower - q(k, j), q(k, j) - joint.upper,
+                              std::abs(qd(k, j)) - joint.velocity_limit,
+                              std::abs(qdd(k, j)) - robot.acceleration_limits[j]});
+    }
+  }
+  EXPECT_LT(worst_defect, 1e-6);
+  EXPECT_LT(worst_bound, 1e-6);
+  EXPECT_LT((q.row(0).transpose() - *robot.home).norm(), 1e-12);
+  EXPECT_LT(qd.row(N).norm(), 1e-12);
+  dynamics::forward_kinematics(model, ws, q.row(N).transpose());
+  PoseError e;
+  pose_error(model, ws, tcp, goal, e);
+  EXPECT_LT(e.value.head<6>().norm(), 1e-6);
+}
+
+TEST(Ocp, UnreachableAndInvalidStartAreReportedBeforeSolving) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  dynamics::SE3 far;
+  far.p = {0.0, 0.0, 4.0};
+  const OcpSolution unreachable = solve_ocp({{&robot, *robot.home, {{robot.tcp_frames[0], far}}}});
+  EXPECT_EQ(unreachable.status, OcpStatus::kUnreachable);
+  EXPECT_NE(unreachable.message.find("out of reach"), std::string::npos) << unreachable.message;
+
+  Eigen::VectorXd bad = *robot.home;
+  bad[robot.model->joint_id("lift")] = 0.9;  // beyond the 0.6 m stroke
+  const OcpSolution invalid = solve_ocp({{&robot, bad, {{robot.tcp_frames[0], far}}}});
+  EXPECT_EQ(invalid.status, OcpStatus::kInvalidStart);
+  EXPECT_NE(invalid.message.find("joint 'lift'"), std::string::npos) << invalid.message;
+}
+
+}  // namespace
+}  // namespace tandem::planner

@@ -1,0 +1,69 @@
+// The terminal pose constraint's Jacobian against central finite differences, and its values at
+// known rotations (sin(angle / 2) axis; the branch's trace).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/planner/pose_error.hpp"
+
+namespace tandem::planner {
+namespace {
+
+TEST(PoseError, JacobianMatchesFiniteDifferences) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_b.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  std::mt19937 rng(43);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  dynamics::SE3 target;
+  target.p = {0.5, 0.2, 1.0};
+  target.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  PoseError e, ep, em;
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q = *robot.home;
+    for (int j = 0; j < model.nq(); ++j) q[j] += u(rng);
+    for (int frame : robot.tcp_frames) {
+      dynamics::forward_kinematics(model, ws, q);
+      pose_error(model, ws, frame, target, e);
+      for (int j = 0; j < model.nv(); ++j) {
+        const double h = 1e-6;
+        Eigen::VectorXd qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        dynamics::forward_kinematics(model, ws, qp);
+        pose_error(model, ws, frame, target, ep);
+        dynamics::forward_kinematics(model, ws, qm);
+        pose_error(model, ws, frame, target, em);
+        const Eigen::Matrix<double, 7, 1> fd = (ep.value - em.value) / (2 * h);
+        EXPECT_LT((e.jacobian.col(j) - fd).norm(), 1e-6 * (1.0 + fd.norm()));
+      }
+    }
+  }
+}
+
+TEST(PoseError, ValuesAtKnownRotations) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  dynamics::forward_kinematics(model, ws, *robot.home);
+  const int tcp = robot.tcp_frames[0];
+  const dynamics::SE3 T = dynamics::frame_placement(model, ws, tcp);
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  for (const double angle : {0.0, 0.4, 2.0, 3.0}) {
+    dynamics::SE3 target = T;
+    // R = R_target * Rot(axis_local, angle): the error is sin(angle / 2) about that axis.
+    target.R = T.R * Eigen::AngleAxisd(-angle, axis).toRotationMatrix();
+    PoseError e;
+    pose_error(model, ws, tcp, target, e);
+    EXPECT_LT(e.value.head<3>().norm(), 1e-15);
+    EXPECT_LT((e.value.segment<3>(3) - std::sin(angle / 2) * axis).norm(), 1e-12) << angle;
+    EXPECT_NEAR(e.value[6], 1.0 + 2.0 * std::cos(angle), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace tandem::planner
