@@ -42,9 +42,8 @@ TEST(Ocp, BangBangRestToRest) {
     settings.cost = Cost::kTime;
     settings.tolerance = 1e-10;
     settings.intervals = intervals;
-    const OcpSolution s =
-        solve_ocp({{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}},
-                  settings);
+    const OcpSolution s = solve_ocp(
+        {{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}}, settings);
     EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
     EXPECT_NEAR(s.q[0](intervals, 0), d, 1e-8);
     return s.t_opt;
