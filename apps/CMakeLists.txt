@@ -4,5 +4,6 @@ add_executable(tandem
   tandem/model_command.cpp
   tandem/eval_command.cpp
   tandem/demo_command.cpp)
-target_link_libraries(tandem PRIVATE tandem::description tandem::dynamics tandem::warnings)
+target_link_libraries(tandem PRIVATE tandem::planner tandem::description tandem::dynamics
+                                     tandem::warnings)
 target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

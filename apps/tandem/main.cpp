@@ -8,7 +8,8 @@ namespace {
 constexpr const char* kUsage = R"(usage: tandem COMMAND [ARGS]
 
 commands:
-  demo [--config DIR]        load both robots of config/robots and print their models
+  demo [--config DIR]        load both robots of config/robots, print their models, and solve
+                             a time-optimal reach of robot A
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,
