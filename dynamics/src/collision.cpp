@@ -24,16 +24,20 @@ Eigen::Vector3d direction(const Eigen::Vector3d& ca, const Eigen::Vector3d& cb, 
   norm = d.norm();
   return norm > 1e-12 ? Eigen::Vector3d(d / norm) : Eigen::Vector3d::UnitZ();
 }
+// Direction from b to a, centre distance, and both centres' point Jacobians in ws.Jp_a, ws.Jp_b.
+Eigen::Vector3d pair_geometry(const Model& model, Workspace& ws, const SphereRef& a,
+                              const SphereRef& b, double& norm) {
+  point_jacobian(model, ws, a.group->frame, a.sphere().center, ws.Jp_a);
+  point_jacobian(model, ws, b.group->frame, b.sphere().center, ws.Jp_b);
+  return direction(sphere_center(model, ws, a), sphere_center(model, ws, b), norm);
+}
 }  // namespace
 
 double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, const SphereRef& b,
                        Eigen::Ref<Eigen::VectorXd> gradient) {
   check_size("sphere_distance", "gradient", gradient.size(), model.nv());
   double norm = 0.0;
-  const Eigen::Vector3d n =
-      direction(sphere_center(model, ws, a), sphere_center(model, ws, b), norm);
-  point_jacobian(model, ws, a.group->frame, a.sphere().center, ws.Jp_a);
-  point_jacobian(model, ws, b.group->frame, b.sphere().center, ws.Jp_b);
+  const Eigen::Vector3d n = pair_geometry(model, ws, a, b, norm);
   gradient.noalias() = (ws.Jp_a - ws.Jp_b).transpose() * n;
   return norm - a.sphere().radius - b.sphere().radius;
 }
@@ -41,10 +45,7 @@ double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, co
 void add_sphere_distance_hessian(const Model& model, Workspace& ws, const SphereRef& a,
                                  const SphereRef& b, double weight, Eigen::Ref<Eigen::MatrixXd> H) {
   double norm = 0.0;
-  const Eigen::Vector3d n =
-      direction(sphere_center(model, ws, a), sphere_center(model, ws, b), norm);
-  point_jacobian(model, ws, a.group->frame, a.sphere().center, ws.Jp_a);
-  point_jacobian(model, ws, b.group->frame, b.sphere().center, ws.Jp_b);
+  const Eigen::Vector3d n = pair_geometry(model, ws, a, b, norm);
   // d^2 |d| = J^T (I - n n^T) J / |d| + n . d^2 d, with d = c_a - c_b and J = Jp_a - Jp_b.
   ws.Jp_a -= ws.Jp_b;
   if (norm > 1e-12) {

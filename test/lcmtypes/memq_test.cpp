@@ -5,32 +5,12 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include <tandem/lcmtypes/checked.hpp>
+#include <tandem/lcmtypes/checked_subscriber.hpp>
 
 namespace tandem::lcmtypes {
 namespace {
 
-// Receives raw bytes and decodes them checked; the typed lcm::LCM::subscribe would use
-// lcm-gen's unchecked decode.
-class Inbox {
- public:
-  // A plain function with a context: lcm::LCM::subscribe with a member function crashes in
-  // LCM 1.3.1's callback when built with GCC 12's -fsanitize=vptr (the debug preset).
-  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/,
-                         Inbox* self) {
-    self->receive(rbuf);
-  }
-
-  void receive(const lcm::ReceiveBuffer* rbuf) {
-    tandem::robot_state_t msg{};
-    const std::string error = decode_checked(rbuf->data, static_cast<int>(rbuf->data_size), msg);
-    if (error.empty()) {
-      states.push_back(msg);
-    } else {
-      errors.push_back(error);
-    }
-  }
-
+struct Inbox {
   std::vector<tandem::robot_state_t> states;
   std::vector<std::string> errors;
 };
@@ -45,7 +25,10 @@ TEST(Memq, RoundTrip) {
   lcm::LCM lcm("memq://");
   ASSERT_TRUE(lcm.good());
   Inbox inbox;
-  lcm.subscribeFunction("TANDEM_ROBOT_STATE", &Inbox::on_message, &inbox);
+  CheckedSubscriber<tandem::robot_state_t> subscriber(
+      lcm, "TANDEM_ROBOT_STATE",
+      [&](const tandem::robot_state_t& msg, const std::string&) { inbox.states.push_back(msg); },
+      [&](const std::string& error, const std::string&) { inbox.errors.push_back(error); });
 
   tandem::robot_state_t sent{};
   sent.utime = 1234567;

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include <tandem/lcmtypes/checked.hpp>
+#include <tandem/lcmtypes/checked_subscriber.hpp>
 
 namespace {
 
@@ -41,20 +41,7 @@ std::vector<std::string> proc_net_dev() {
   return names;
 }
 
-class Inbox {
- public:
-  // A plain function with a context: lcm::LCM::subscribe with a member function crashes in
-  // LCM 1.3.1's callback when built with GCC 12's -fsanitize=vptr (the debug preset).
-  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/,
-                         Inbox* self) {
-    self->receive(rbuf);
-  }
-
-  void receive(const lcm::ReceiveBuffer* rbuf) {
-    tandem::robot_state_t msg{};
-    error = tandem::lcmtypes::decode_checked(rbuf->data, static_cast<int>(rbuf->data_size), msg);
-    if (error.empty()) states.push_back(msg);
-  }
+struct Inbox {
   std::vector<tandem::robot_state_t> states;
   std::string error;
 };
@@ -74,7 +61,10 @@ TEST(LcmUdpm, RoundTripInPrivateNamespace) {
   lcm::LCM lcm(url);
   ASSERT_TRUE(lcm.good()) << url;
   Inbox inbox;
-  lcm.subscribeFunction("TANDEM_NET_TEST", &Inbox::on_message, &inbox);
+  tandem::lcmtypes::CheckedSubscriber<tandem::robot_state_t> subscriber(
+      lcm, "TANDEM_NET_TEST",
+      [&](const tandem::robot_state_t& msg, const std::string&) { inbox.states.push_back(msg); },
+      [&](const std::string& error, const std::string&) { inbox.error = error; });
 
   tandem::robot_state_t sent{};
   sent.utime = 987654321;
