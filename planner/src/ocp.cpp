@@ -40,6 +40,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     n_ = (N_ + 1) * block_ + 1;
     m_ = N_ * 2 * nt_ + pose_rows_;
     build_jacobian_structure();
+    build_hessian_structure();
   }
 
   OcpSolution solution;
@@ -49,7 +50,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     n = n_;
     m = m_;
     nnz_jac_g = static_cast<Index>(jac_rows_.size());
-    nnz_h_lag = 0;
+    nnz_h_lag = static_cast<Index>(hess_rows_.size());
     index_style = C_STYLE;
     return true;
   }
@@ -194,6 +195,53 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index nele, Index* rows, Index* cols, Number* values) override {
+    if (!values) {
+      for (Index i = 0; i < nele; ++i) {
+        rows[i] = hess_rows_[static_cast<size_t>(i)];
+        cols[i] = hess_cols_[static_cast<size_t>(i)];
+      }
+      return true;
+    }
+    const bool effort = settings_.cost == Cost::kTimeAndEffort;
+    const double T = x[n_ - 1], w = settings_.effort_weight;
+    Index e = 0;
+    // Defects are bilinear in t_f and the velocities (position rows) or controls (velocity
+    // rows): d^2 / dt_f dv = -1 / (2 N) from each neighbouring interval.
+    for (int k = 0; k <= N_; ++k) {
+      const double end = (k == 0 || k == N_) ? 0.5 : 1.0;
+      for (int j = 0; j < nt_; ++j) {
+        double lp = 0.0, lv = 0.0;
+        for (int interval : {k - 1, k}) {
+          if (interval < 0 || interval >= N_) continue;
+          lp += lambda[interval * 2 * nt_ + j];
+          lv += lambda[interval * 2 * nt_ + nt_ + j];
+        }
+        const double u = x[k * block_ + 2 * nt_ + j];
+        values[e++] = -0.5 / N_ * lp;
+        values[e++] = -0.5 / N_ * lv + (effort ? obj_factor * 2.0 / N_ * end * w * u : 0.0);
+        if (effort) values[e++] = obj_factor * 2.0 * T / N_ * end * w;
+      }
+    }
+    if (!terminal_poses(x)) return false;
+    size_t t = 0;
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const auto& model = *robots_[r].robot->model;
+      Eigen::MatrixXd& H = pose_hessian_[r];
+      H.setZero();
+      for (const auto& target : robots_[r].targets) {
+        Eigen::Matrix<double, 7, 1> weights = Eigen::Matrix<double, 7, 1>::Zero();
+        for (int i = 0; i < target_size_[t]; ++i) weights[i] = lambda[target_row_[t] + i];
+        add_pose_error_hessian(model, ws_[r], target.frame, target.pose, weights, H);
+        ++t;
+      }
+      for (int b = 0; b < model.nv(); ++b)
+        for (int a = 0; a <= b; ++a) values[e++] = H(b, a);
+    }
+    return true;
+  }
+
   void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*,
                          Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
@@ -272,6 +320,33 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
             add(target_row_[t] + row, q_index(N_, static_cast<int>(r), j));
   }
 
+  // Lower triangle: per knot and joint (t_f, qd), (t_f, u) and, for J2, (u, u); then the dense
+  // terminal-pose block of each robot.
+  void build_hessian_structure() {
+    const bool effort = settings_.cost == Cost::kTimeAndEffort;
+    for (int k = 0; k <= N_; ++k)
+      for (int j = 0; j < nt_; ++j) {
+        const int iqd = k * block_ + nt_ + j, iu = iqd + nt_;
+        hess_rows_.push_back(n_ - 1);
+        hess_cols_.push_back(iqd);
+        hess_rows_.push_back(n_ - 1);
+        hess_cols_.push_back(iu);
+        if (effort) {
+          hess_rows_.push_back(iu);
+          hess_cols_.push_back(iu);
+        }
+      }
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const int nv = robots_[r].robot->model->nv();
+      pose_hessian_.push_back(Eigen::MatrixXd::Zero(nv, nv));
+      for (int b = 0; b < nv; ++b)
+        for (int a = 0; a <= b; ++a) {
+          hess_rows_.push_back(q_index(N_, static_cast<int>(r), b));
+          hess_cols_.push_back(q_index(N_, static_cast<int>(r), a));
+        }
+    }
+  }
+
   const std::vector<OcpRobot>& robots_;
   const OcpSettings& settings_;
   const std::vector<Eigen::VectorXd>& q_goal_;
@@ -282,6 +357,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<dynamics::Workspace> ws_;
   std::vector<PoseError> errors_;
   std::vector<Index> jac_rows_, jac_cols_;
+  std::vector<Index> hess_rows_, hess_cols_;
+  std::vector<Eigen::MatrixXd> pose_hessian_;
 };
 
 std::string describe_start_problem(const OcpRobot& r) {
@@ -339,7 +416,8 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
   app->Options()->SetIntegerValue("print_level", settings.print_level);
   app->Options()->SetNumericValue("tol", settings.tolerance);
   app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
-  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+  app->Options()->SetStringValue("hessian_approximation",
+                                 settings.exact_hessian ? "exact" : "limited-memory");
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     failed.message = "Ipopt could not be initialised";
     return failed;

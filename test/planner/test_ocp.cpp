@@ -107,6 +107,27 @@ TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
   EXPECT_LT(e.value.head<6>().norm(), 1e-6);
 }
 
+TEST(Ocp, ExactHessianAndQuasiNewtonAgree) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  dynamics::forward_kinematics(model, ws, *robot.home);
+  const int tcp = robot.tcp_frames[0];
+  dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
+  goal.p += Eigen::Vector3d(0.3, -0.2, -0.1);
+  goal.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.R;
+  OcpSettings settings;
+  settings.tolerance = 1e-8;
+  settings.exact_hessian = true;
+  const OcpSolution exact = solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+  settings.exact_hessian = false;
+  const OcpSolution lbfgs = solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+  ASSERT_EQ(exact.status, OcpStatus::kSolved) << exact.message;
+  ASSERT_EQ(lbfgs.status, OcpStatus::kSolved) << lbfgs.message;
+  EXPECT_NEAR(exact.t_opt, lbfgs.t_opt, 1e-5);
+}
+
 TEST(Ocp, UnreachableAndInvalidStartAreReportedBeforeSolving) {
   const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
                                                          "/config/robots/robot_a.yaml");

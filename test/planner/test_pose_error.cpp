@@ -67,3 +67,45 @@ TEST(PoseError, ValuesAtKnownRotations) {
 
 }  // namespace
 }  // namespace tandem::planner
+
+namespace tandem::planner {
+namespace {
+
+TEST(PoseError, HessianMatchesFiniteDifferencesOfTheJacobian) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  std::mt19937 rng(47);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  dynamics::SE3 target;
+  target.p = {0.7, -0.1, 0.9};
+  target.R = Eigen::AngleAxisd(2.2, Eigen::Vector3d(-1, 0.5, 2).normalized()).toRotationMatrix();
+  Eigen::Matrix<double, 7, 1> weights;
+  weights << 0.3, -0.7, 1.1, 2.0, -1.5, 0.4, 0.9;
+  const int n = model.nv();
+  PoseError ep, em;
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q = *robot.home;
+    for (int j = 0; j < n; ++j) q[j] += u(rng);
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n), fd(n, n);
+    dynamics::forward_kinematics(model, ws, q);
+    add_pose_error_hessian(model, ws, robot.tcp_frames[0], target, weights, H);
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-6;
+      Eigen::VectorXd qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      dynamics::forward_kinematics(model, ws, qp);
+      pose_error(model, ws, robot.tcp_frames[0], target, ep);
+      dynamics::forward_kinematics(model, ws, qm);
+      pose_error(model, ws, robot.tcp_frames[0], target, em);
+      fd.col(j) = (ep.jacobian - em.jacobian).transpose() * weights / (2 * h);
+    }
+    EXPECT_LT((H - fd).norm(), 1e-5 * (1.0 + H.norm()));
+    EXPECT_LT((H - H.transpose()).norm(), 1e-12 * (1.0 + H.norm()));
+  }
+}
+
+}  // namespace
+}  // namespace tandem::planner

@@ -33,6 +33,8 @@ struct OcpSettings {
   int max_iterations = 500;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
   int print_level = 0;           ///< Ipopt's, 0 = silent
+  /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation.
+  bool exact_hessian = true;
 };
 
 enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };

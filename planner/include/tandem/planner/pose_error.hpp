@@ -22,4 +22,11 @@ struct PoseError {
 void pose_error(const dynamics::Model& model, dynamics::Workspace& ws, int frame,
                 const dynamics::SE3& target, PoseError& out);
 
+/// Adds d^2 (weights . value) / dq^2 of the pose error to H (nv x nv): the terminal pose's share
+/// of an exact Lagrangian Hessian, weights being the constraint multipliers. Needs
+/// forward_kinematics.
+void add_pose_error_hessian(const dynamics::Model& model, const dynamics::Workspace& ws, int frame,
+                            const dynamics::SE3& target, const Eigen::Matrix<double, 7, 1>& weights,
+                            Eigen::Ref<Eigen::MatrixXd> H);
+
 }  // namespace tandem::planner
