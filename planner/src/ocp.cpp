@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
 
@@ -19,7 +20,8 @@ using Ipopt::Number;
 // Variables, knot after knot: [q (nt), qd (nt), u (nt)] for k = 0..N, then t_f. The robots are
 // stacked in each block (robot r at offset_[r]), so every defect row touches one joint.
 // Constraints: trapezoidal defects (2 nt per interval), then per terminal target its position
-// (3 rows) and, when prescribed, quaternion vector (3) and branch inequality (1).
+// (3 rows) and, when prescribed, quaternion vector (3) and branch inequality (1), then the
+// self-collision sphere pairs (11) at knots 1..N (knot 0 is the fixed start).
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   IntTrapezoidalNlp(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
@@ -38,7 +40,23 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     targets_ = static_cast<int>(target_row_.size());
     block_ = 3 * nt_;
     n_ = (N_ + 1) * block_ + 1;
-    m_ = N_ * 2 * nt_ + pose_rows_;
+    if (settings_.self_collision)
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        const auto& collision = robots_[r].robot->collision;
+        for (const auto& [ga, gb] : collision.self_pairs) {
+          const auto& A = collision.self_groups[static_cast<size_t>(ga)];
+          const auto& B = collision.self_groups[static_cast<size_t>(gb)];
+          for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
+            for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
+              self_pairs_.push_back({static_cast<int>(r), {&A, sa}, {&B, sb}});
+        }
+      }
+    collision_row0_ = N_ * 2 * nt_ + pose_rows_;
+    m_ = collision_row0_ + N_ * static_cast<int>(self_pairs_.size());
+    for (const auto& r : robots_) {
+      knot_hessian_.push_back(Eigen::MatrixXd::Zero(r.robot->model->nv(), r.robot->model->nv()));
+      gradient_.push_back(Eigen::VectorXd::Zero(r.robot->model->nv()));
+    }
     build_jacobian_structure();
     build_hessian_structure();
   }
@@ -83,6 +101,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       const int row = target_row_[static_cast<size_t>(t)] + 6;
       g_l[row] = kOrientationBranchBound;
       g_u[row] = 2e19;  // Ipopt's infinity
+    }
+    for (int row = collision_row0_; row < m_; ++row) {
+      g_l[row] = settings_.collision_margin;
+      g_u[row] = 2e19;
     }
     return true;
   }
@@ -154,7 +176,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     if (!terminal_poses(x)) return false;
     for (size_t t = 0; t < errors_.size(); ++t)
       for (int i = 0; i < target_size_[t]; ++i) g[target_row_[t] + i] = errors_[t].value[i];
-    return true;
+    return for_each_collision_pair(x, [&](int row, const SelfPair& p) {
+      g[row] = dynamics::sphere_distance(model_of(p), ws_of(p), p.a, p.b, gradient_of(p));
+    });
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
@@ -192,7 +216,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int row = 0; row < target_size_[t]; ++row)
           for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
             values[e++] = errors_[t].jacobian(row, j);
-    return true;
+    return for_each_collision_pair(x, [&](int, const SelfPair& p) {
+      Eigen::VectorXd& gradient = gradient_of(p);
+      dynamics::sphere_distance(model_of(p), ws_of(p), p.a, p.b, gradient);
+      for (Eigen::Index j = 0; j < gradient.size(); ++j) values[e++] = gradient[j];
+    });
   }
 
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
@@ -239,6 +267,24 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int b = 0; b < model.nv(); ++b)
         for (int a = 0; a <= b; ++a) values[e++] = H(b, a);
     }
+    // Collision pairs: one dense block per robot and knot, in the order of the structure.
+    if (self_pairs_.empty()) return true;
+    for (int k = 1; k <= N_; ++k) {
+      for (auto& H : knot_hessian_) H.setZero();
+      if (!set_knot(x, k)) return false;
+      for (size_t p = 0; p < self_pairs_.size(); ++p) {
+        const SelfPair& pair = self_pairs_[p];
+        const double weight =
+            lambda[collision_row0_ + (k - 1) * static_cast<int>(self_pairs_.size()) +
+                   static_cast<int>(p)];
+        if (weight != 0.0)
+          dynamics::add_sphere_distance_hessian(model_of(pair), ws_of(pair), pair.a, pair.b, weight,
+                                                knot_hessian_[static_cast<size_t>(pair.robot)]);
+      }
+      for (const auto& H : knot_hessian_)
+        for (Eigen::Index b = 0; b < H.rows(); ++b)
+          for (Eigen::Index a = 0; a <= b; ++a) values[e++] = H(b, a);
+    }
     return true;
   }
 
@@ -283,6 +329,42 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return settings_.effort_weight * sum;
   }
 
+  struct SelfPair {
+    int robot;
+    dynamics::SphereRef a, b;
+  };
+  const dynamics::Model& model_of(const SelfPair& p) const {
+    return *robots_[static_cast<size_t>(p.robot)].robot->model;
+  }
+  dynamics::Workspace& ws_of(const SelfPair& p) { return ws_[static_cast<size_t>(p.robot)]; }
+  Eigen::VectorXd& gradient_of(const SelfPair& p) {
+    return gradient_[static_cast<size_t>(p.robot)];
+  }
+
+  // Forward kinematics of every robot at knot k; false on a non-finite iterate.
+  bool set_knot(const Number* x, int k) {
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const Eigen::Map<const Eigen::VectorXd> q(x + q_index(k, static_cast<int>(r), 0),
+                                                robots_[r].robot->model->nq());
+      if (!q.allFinite()) return false;
+      dynamics::forward_kinematics(*robots_[r].robot->model, ws_[r], q);
+    }
+    return true;
+  }
+
+  // Calls f(row, pair) for every collision row, with the kinematics of its knot in place.
+  template <typename F>
+  bool for_each_collision_pair(const Number* x, F f) {
+    if (self_pairs_.empty()) return true;
+    for (int k = 1; k <= N_; ++k) {
+      if (!set_knot(x, k)) return false;
+      for (size_t p = 0; p < self_pairs_.size(); ++p)
+        f(collision_row0_ + (k - 1) * static_cast<int>(self_pairs_.size()) + static_cast<int>(p),
+          self_pairs_[p]);
+    }
+    return true;
+  }
+
   // Pose errors of every target at the last knot into errors_; false on a non-finite iterate.
   bool terminal_poses(const Number* x) {
     errors_.resize(static_cast<size_t>(targets_));
@@ -318,6 +400,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int row = 0; row < target_size_[t]; ++row)
           for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
             add(target_row_[t] + row, q_index(N_, static_cast<int>(r), j));
+    for (int k = 1; k <= N_; ++k)
+      for (size_t p = 0; p < self_pairs_.size(); ++p)
+        for (int j = 0; j < robots_[static_cast<size_t>(self_pairs_[p].robot)].robot->model->nv();
+             ++j)
+          add(collision_row0_ + (k - 1) * static_cast<int>(self_pairs_.size()) +
+                  static_cast<int>(p),
+              q_index(k, self_pairs_[p].robot, j));
   }
 
   // Lower triangle: per knot and joint (t_f, qd), (t_f, u) and, for J2, (u, u); then the dense
@@ -345,6 +434,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           hess_cols_.push_back(q_index(N_, static_cast<int>(r), a));
         }
     }
+    if (self_pairs_.empty()) return;
+    for (int k = 1; k <= N_; ++k)
+      for (size_t r = 0; r < robots_.size(); ++r)
+        for (int b = 0; b < robots_[r].robot->model->nv(); ++b)
+          for (int a = 0; a <= b; ++a) {
+            hess_rows_.push_back(q_index(k, static_cast<int>(r), b));
+            hess_cols_.push_back(q_index(k, static_cast<int>(r), a));
+          }
   }
 
   const std::vector<OcpRobot>& robots_;
@@ -359,6 +456,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Index> jac_rows_, jac_cols_;
   std::vector<Index> hess_rows_, hess_cols_;
   std::vector<Eigen::MatrixXd> pose_hessian_;
+  std::vector<SelfPair> self_pairs_;
+  int collision_row0_ = 0;
+  std::vector<Eigen::MatrixXd> knot_hessian_;  ///< per robot, scratch of eval_h
+  std::vector<Eigen::VectorXd> gradient_;      ///< per robot, scratch
 };
 
 std::string describe_start_problem(const OcpRobot& r) {

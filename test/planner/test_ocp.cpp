@@ -59,6 +59,48 @@ TEST(Ocp, BangBangRestToRest) {
   }
 }
 
+// A cart moving in the plane (x then y prismatic) with a sphere around it must pass a sphere
+// fixed to the world that stands on the straight line to its goal.
+TEST(Ocp, SelfCollisionSpheresAreAvoided) {
+  description::RobotDescription robot;
+  robot.name = "planar_cart";
+  robot.model = dynamics::build_model_from_urdf_string(R"(<robot name='planar_cart'>
+    <link name='world'/>
+    <link name='slide'/>
+    <link name='cart'><inertial><mass value='1'/>
+      <inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>
+    <joint name='x' type='prismatic'><parent link='world'/><child link='slide'/>
+      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
+    <joint name='y' type='prismatic'><parent link='slide'/><child link='cart'/>
+      <axis xyz='0 1 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
+  </robot>)",
+                                                       "planar_cart");
+  robot.tcp_frames = {robot.model->frame_id("cart")};
+  robot.acceleration_limits = Eigen::Vector2d(2.0, 2.0);
+  robot.collision.self_groups = {
+      {"pillar", robot.model->frame_id("world"), {{{1.0, -0.05, 0.0}, 0.3}}},
+      {"cart", robot.model->frame_id("cart"), {{{0.0, 0.0, 0.0}, 0.2}}}};
+  robot.collision.self_pairs = {{0, 1}};
+  dynamics::SE3 goal;
+  goal.p = {2.0, 0.0, 0.0};
+  OcpSettings settings;
+  settings.cost = Cost::kTime;
+  // The straight-line initial guess passes through the pillar, a little off its centre (on the
+  // centre the distance gradient has no sideways component to start from).
+  const OcpRobot problem{&robot, Eigen::Vector2d(0.0, 0.0), {{robot.tcp_frames[0], goal, false}}};
+  const OcpSolution s = solve_ocp({problem}, settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  double closest = 1e9;
+  for (int k = 0; k <= settings.intervals; ++k) {
+    const Eigen::Vector2d c = s.q[0].row(k).transpose();
+    closest = std::min(closest, (c - Eigen::Vector2d(1.0, -0.05)).norm() - 0.5);
+  }
+  EXPECT_GT(closest, -1e-6);
+  EXPECT_LT(closest, 1e-3);  // the time-optimal path touches the pillar
+  EXPECT_GT(s.t_opt, 2.0 * std::sqrt(2.0 / 2.0) + 1e-3);  // slower than the straight line
+  EXPECT_NEAR(s.q[0](settings.intervals, 0), 2.0, 1e-6);
+}
+
 TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
   const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
                                                          "/config/robots/robot_a.yaml");

@@ -35,6 +35,9 @@ struct OcpSettings {
   int print_level = 0;           ///< Ipopt's, 0 = silent
   /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation.
   bool exact_hessian = true;
+  /// Sphere self-collision constraints (11) of every robot at every knot after the start.
+  bool self_collision = true;
+  double collision_margin = 0.0;  ///< m, the least distance between sphere surfaces
 };
 
 enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
