@@ -30,8 +30,10 @@ void solve_reach(const std::string& config) {
   }
   dynamics::forward_kinematics(model, ws, s.q[0].row(settings.intervals).transpose());
   const double error = (dynamics::frame_placement(model, ws, tcp).p - goal.p).norm();
-  std::printf("t_opt %.4f s, %d Ipopt iterations, solve %.1f ms, final TCP position error %.2e m\n",
-              s.t_opt, s.iterations, 1e3 * s.solve_time, error);
+  std::printf(
+      "t_opt %.4f s, %d Ipopt iterations, solve %.1f ms, final TCP position error %.2e m, "
+      "%d collision constraints after %d screening round(s)\n",
+      s.t_opt, s.iterations, 1e3 * s.solve_time, error, s.collision_rows, s.screening_rounds);
 }
 
 }  // namespace

@@ -3,8 +3,10 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <sstream>
 
 #include "tandem/dynamics/collision.hpp"
@@ -21,7 +23,9 @@ using Ipopt::Number;
 // stacked in each block (robot r at offset_[r]), so every defect row touches one joint.
 // Constraints: trapezoidal defects (2 nt per interval), then per terminal target its position
 // (3 rows) and, when prescribed, quaternion vector (3) and branch inequality (1), then the
-// self-collision sphere pairs (11) at knots 1..N (knot 0 is the fixed start).
+// self-collision sphere pairs (11) of the active set: (knot, pair) rows, knots 1..N (knot 0 is
+// the fixed start). solve_ocp screens the pairs: only those close along the current trajectory
+// enter, and pairs found close after a solve are added before solving again.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   IntTrapezoidalNlp(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
@@ -52,7 +56,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     collision_row0_ = N_ * 2 * nt_ + pose_rows_;
-    m_ = collision_row0_ + N_ * static_cast<int>(self_pairs_.size());
+    m_ = collision_row0_;
     for (const auto& r : robots_) {
       knot_hessian_.push_back(Eigen::MatrixXd::Zero(r.robot->model->nv(), r.robot->model->nv()));
       gradient_.push_back(Eigen::VectorXd::Zero(r.robot->model->nv()));
@@ -62,6 +66,55 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
   OcpSolution solution;
+  std::vector<Number> x_solution;  ///< the last solve's primal solution
+  std::vector<Number> x_start;     ///< where the next solve starts (the guess if empty)
+
+  /// A collision constraint: sphere pair p (index into the candidate pairs) at knot k.
+  struct CollisionRow {
+    int knot;
+    int pair;
+    bool operator<(const CollisionRow& o) const {
+      return knot != o.knot ? knot < o.knot : pair < o.pair;
+    }
+    bool operator==(const CollisionRow& o) const { return knot == o.knot && pair == o.pair; }
+  };
+
+  /// Replaces the active collision rows (sorted, unique) and rebuilds the sparsity.
+  void set_active(std::vector<CollisionRow> rows) {
+    active_ = std::move(rows);
+    m_ = collision_row0_ + static_cast<int>(active_.size());
+    jac_rows_.clear();
+    jac_cols_.clear();
+    hess_rows_.clear();
+    hess_cols_.clear();
+    pose_hessian_.clear();
+    build_jacobian_structure();
+    build_hessian_structure();
+  }
+  const std::vector<CollisionRow>& active() const { return active_; }
+
+  /// The candidate rows whose distance along trajectory x is below `threshold` (m).
+  std::vector<CollisionRow> close_pairs(const Number* x, double threshold) {
+    std::vector<CollisionRow> rows;
+    for (int k = 1; k <= N_; ++k) {
+      if (!set_knot(x, k)) break;
+      for (size_t p = 0; p < self_pairs_.size(); ++p) {
+        const SelfPair& pair = self_pairs_[p];
+        if (dynamics::sphere_distance(model_of(pair), ws_of(pair), pair.a, pair.b,
+                                      gradient_of(pair)) < threshold)
+          rows.push_back({k, static_cast<int>(p)});
+      }
+    }
+    return rows;
+  }
+
+  /// The initial guess (see get_starting_point) as a vector.
+  std::vector<Number> guess() {
+    std::vector<Number> x(static_cast<size_t>(n_));
+    x_start.clear();
+    get_starting_point(n_, true, x.data(), false, nullptr, nullptr, m_, false, nullptr);
+    return x;
+  }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -111,6 +164,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
 
   bool get_starting_point(Index, bool, Number* x, bool, Number*, Number*, Index, bool,
                           Number*) override {
+    if (!x_start.empty()) {
+      std::copy(x_start.begin(), x_start.end(), x);
+      return true;
+    }
     // A smooth rest-to-rest blend q0 -> IK solution, q(s) = q0 + (3 s^2 - 2 s^3) dq, over the
     // slowest joint's bang-bang time stretched by 1.25 so that its peak acceleration (6 dq /
     // T^2 for the blend) stays within the limit reached by bang-bang (4 dq / T^2).
@@ -267,16 +324,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int b = 0; b < model.nv(); ++b)
         for (int a = 0; a <= b; ++a) values[e++] = H(b, a);
     }
-    // Collision pairs: one dense block per robot and knot, in the order of the structure.
-    if (self_pairs_.empty()) return true;
-    for (int k = 1; k <= N_; ++k) {
+    // Collision rows: one dense block per robot and knot with rows, in the structure's order.
+    for (size_t i = 0; i < active_.size();) {
+      const int k = active_[i].knot;
       for (auto& H : knot_hessian_) H.setZero();
       if (!set_knot(x, k)) return false;
-      for (size_t p = 0; p < self_pairs_.size(); ++p) {
-        const SelfPair& pair = self_pairs_[p];
-        const double weight =
-            lambda[collision_row0_ + (k - 1) * static_cast<int>(self_pairs_.size()) +
-                   static_cast<int>(p)];
+      for (; i < active_.size() && active_[i].knot == k; ++i) {
+        const SelfPair& pair = self_pairs_[static_cast<size_t>(active_[i].pair)];
+        const double weight = lambda[collision_row0_ + static_cast<int>(i)];
         if (weight != 0.0)
           dynamics::add_sphere_distance_hessian(model_of(pair), ws_of(pair), pair.a, pair.b, weight,
                                                 knot_hessian_[static_cast<size_t>(pair.robot)]);
@@ -288,9 +343,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*,
-                         Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
+                         const Number*, Index, const Number*, const Number*, Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x_solution.assign(x, x + n);
     solution.t_opt = x[n_ - 1];
     solution.times = Eigen::VectorXd::LinSpaced(N_ + 1, 0.0, solution.t_opt);
     solution.q.clear();
@@ -352,15 +408,16 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  // Calls f(row, pair) for every collision row, with the kinematics of its knot in place.
+  // Calls f(row, pair) for every active collision row, with the kinematics of its knot in place.
   template <typename F>
   bool for_each_collision_pair(const Number* x, F f) {
-    if (self_pairs_.empty()) return true;
-    for (int k = 1; k <= N_; ++k) {
-      if (!set_knot(x, k)) return false;
-      for (size_t p = 0; p < self_pairs_.size(); ++p)
-        f(collision_row0_ + (k - 1) * static_cast<int>(self_pairs_.size()) + static_cast<int>(p),
-          self_pairs_[p]);
+    int knot = -1;
+    for (size_t i = 0; i < active_.size(); ++i) {
+      if (active_[i].knot != knot) {
+        knot = active_[i].knot;
+        if (!set_knot(x, knot)) return false;
+      }
+      f(collision_row0_ + static_cast<int>(i), self_pairs_[static_cast<size_t>(active_[i].pair)]);
     }
     return true;
   }
@@ -400,13 +457,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int row = 0; row < target_size_[t]; ++row)
           for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
             add(target_row_[t] + row, q_index(N_, static_cast<int>(r), j));
-    for (int k = 1; k <= N_; ++k)
-      for (size_t p = 0; p < self_pairs_.size(); ++p)
-        for (int j = 0; j < robots_[static_cast<size_t>(self_pairs_[p].robot)].robot->model->nv();
-             ++j)
-          add(collision_row0_ + (k - 1) * static_cast<int>(self_pairs_.size()) +
-                  static_cast<int>(p),
-              q_index(k, self_pairs_[p].robot, j));
+    for (size_t i = 0; i < active_.size(); ++i) {
+      const SelfPair& pair = self_pairs_[static_cast<size_t>(active_[i].pair)];
+      for (int j = 0; j < model_of(pair).nv(); ++j)
+        add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, pair.robot, j));
+    }
   }
 
   // Lower triangle: per knot and joint (t_f, qd), (t_f, u) and, for J2, (u, u); then the dense
@@ -434,14 +489,15 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           hess_cols_.push_back(q_index(N_, static_cast<int>(r), a));
         }
     }
-    if (self_pairs_.empty()) return;
-    for (int k = 1; k <= N_; ++k)
+    for (size_t i = 0; i < active_.size(); ++i) {
+      if (i > 0 && active_[i].knot == active_[i - 1].knot) continue;
       for (size_t r = 0; r < robots_.size(); ++r)
         for (int b = 0; b < robots_[r].robot->model->nv(); ++b)
           for (int a = 0; a <= b; ++a) {
-            hess_rows_.push_back(q_index(k, static_cast<int>(r), b));
-            hess_cols_.push_back(q_index(k, static_cast<int>(r), a));
+            hess_rows_.push_back(q_index(active_[i].knot, static_cast<int>(r), b));
+            hess_cols_.push_back(q_index(active_[i].knot, static_cast<int>(r), a));
           }
+    }
   }
 
   const std::vector<OcpRobot>& robots_;
@@ -456,7 +512,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Index> jac_rows_, jac_cols_;
   std::vector<Index> hess_rows_, hess_cols_;
   std::vector<Eigen::MatrixXd> pose_hessian_;
-  std::vector<SelfPair> self_pairs_;
+  std::vector<SelfPair> self_pairs_;  ///< candidate pairs
+  std::vector<CollisionRow> active_;  ///< sorted by knot
   int collision_row0_ = 0;
   std::vector<Eigen::MatrixXd> knot_hessian_;  ///< per robot, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;      ///< per robot, scratch
@@ -523,13 +580,39 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
     failed.message = "Ipopt could not be initialised";
     return failed;
   }
+  // Collision screening: solve with the pairs that come close along the guess, then add every
+  // pair the solution brings close and solve again from there, until no pair is missing.
   const auto start = std::chrono::steady_clock::now();
-  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  using Row = IntTrapezoidalNlp::CollisionRow;
+  const std::vector<Number> guess = nlp->guess();
+  std::vector<Row> active = nlp->close_pairs(guess.data(), settings.screening_distance);
+  Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
+  int iterations = 0, rounds = 0;
+  for (;; ++rounds) {
+    nlp->set_active(active);
+    status = app->OptimizeTNLP(nlp);
+    iterations += Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
+    const bool ok = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+    if (!ok || rounds >= settings.max_screening_rounds) break;
+    std::vector<Row> close = nlp->close_pairs(
+        nlp->x_solution.data(), settings.collision_margin + 0.5 * settings.screening_distance);
+    std::vector<Row> missing;
+    std::set_difference(close.begin(), close.end(), active.begin(), active.end(),
+                        std::back_inserter(missing));
+    if (missing.empty()) break;
+    std::vector<Row> merged;
+    std::set_union(active.begin(), active.end(), missing.begin(), missing.end(),
+                   std::back_inserter(merged));
+    active = std::move(merged);
+    nlp->x_start = nlp->x_solution;
+  }
   OcpSolution solution = nlp->solution;
   solution.solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   solution.ipopt_status = static_cast<int>(status);
-  solution.iterations = Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
+  solution.iterations = iterations;
+  solution.collision_rows = static_cast<int>(active.size());
+  solution.screening_rounds = rounds + 1;
   const bool ok = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   solution.status = ok ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
   if (!ok) solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));

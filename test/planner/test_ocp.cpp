@@ -5,6 +5,7 @@
 #include <random>
 
 #include "tandem/description/robot.hpp"
+#include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/urdf.hpp"
 #include "tandem/planner/ocp.hpp"
@@ -99,6 +100,14 @@ TEST(Ocp, SelfCollisionSpheresAreAvoided) {
   EXPECT_LT(closest, 1e-3);  // the time-optimal path touches the pillar
   EXPECT_GT(s.t_opt, 2.0 * std::sqrt(2.0 / 2.0) + 1e-3);  // slower than the straight line
   EXPECT_NEAR(s.q[0](settings.intervals, 0), 2.0, 1e-6);
+  // Screening (the default) answers the full problem: with every pair at every knot in the NLP
+  // the optimum is the same.
+  settings.screening_distance = 1e9;
+  const OcpSolution all = solve_ocp({problem}, settings);
+  ASSERT_EQ(all.status, OcpStatus::kSolved) << all.message;
+  EXPECT_EQ(all.collision_rows, settings.intervals);
+  EXPECT_LT(s.collision_rows, all.collision_rows);
+  EXPECT_NEAR(all.t_opt, s.t_opt, 1e-6);
 }
 
 TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
@@ -147,6 +156,21 @@ TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
   PoseError e;
   pose_error(model, ws, tcp, goal, e);
   EXPECT_LT(e.value.head<6>().norm(), 1e-6);
+  // No self-collision pair closer than the margin at any knot, screened into the NLP or not.
+  Eigen::VectorXd gradient(model.nv());
+  double closest = 1e9;
+  for (int k = 0; k <= N; ++k) {
+    dynamics::forward_kinematics(model, ws, q.row(k).transpose());
+    for (const auto& [ga, gb] : robot.collision.self_pairs) {
+      const auto& A = robot.collision.self_groups[static_cast<size_t>(ga)];
+      const auto& B = robot.collision.self_groups[static_cast<size_t>(gb)];
+      for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
+        for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
+          closest =
+              std::min(closest, dynamics::sphere_distance(model, ws, {&A, sa}, {&B, sb}, gradient));
+    }
+  }
+  EXPECT_GT(closest, settings.collision_margin - 1e-6);
 }
 
 TEST(Ocp, ExactHessianAndQuasiNewtonAgree) {

@@ -38,18 +38,26 @@ struct OcpSettings {
   /// Sphere self-collision constraints (11) of every robot at every knot after the start.
   bool self_collision = true;
   double collision_margin = 0.0;  ///< m, the least distance between sphere surfaces
+  /// Pairs enter the NLP where the trajectory brings them closer than this (m); a solve that
+  /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
+  /// more times. The answer is the full problem's: every pair stays constrained where it could
+  /// become active.
+  double screening_distance = 0.15;
+  int max_screening_rounds = 5;
 };
 
 enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
 
 struct OcpSolution {
   OcpStatus status = OcpStatus::kSolverFailed;
-  std::string message;   ///< why, in words, when not solved
-  int ipopt_status = 0;  ///< Ipopt's ApplicationReturnStatus
-  int iterations = 0;
-  double solve_time = 0.0;  ///< s, wall clock of Ipopt
-  double t_opt = 0.0;       ///< s
-  Eigen::VectorXd times;    ///< knot times from 0 to t_opt, size N + 1
+  std::string message;       ///< why, in words, when not solved
+  int ipopt_status = 0;      ///< Ipopt's ApplicationReturnStatus
+  int iterations = 0;        ///< Ipopt iterations, summed over the screening rounds
+  int collision_rows = 0;    ///< collision constraints in the last round
+  int screening_rounds = 0;  ///< solves run
+  double solve_time = 0.0;   ///< s, wall clock of Ipopt
+  double t_opt = 0.0;        ///< s
+  Eigen::VectorXd times;     ///< knot times from 0 to t_opt, size N + 1
   /// Per robot, (N + 1) x nq: positions, velocities, accelerations at the knots.
   std::vector<Eigen::MatrixXd> q, qd, qdd;
 };
