@@ -10,32 +10,13 @@
 #include "tandem/dynamics/urdf.hpp"
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner/pose_error.hpp"
+#include "test_problems.hpp"
 
 namespace tandem::planner {
 namespace {
 
-// One prismatic joint along x, velocity limit far away: rest-to-rest in minimum time over d with
-// |qdd| <= a is bang-bang with t_f = 2 sqrt(d / a).
-description::RobotDescription slider(double a_max) {
-  description::RobotDescription robot;
-  robot.name = "slider";
-  robot.model = dynamics::build_model_from_urdf_string(R"(<robot name='slider'>
-    <link name='world'/>
-    <link name='cart'><inertial><mass value='1'/>
-      <inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>
-    <link name='tool'/>
-    <joint name='x' type='prismatic'><parent link='world'/><child link='cart'/>
-      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
-    <joint name='tool_joint' type='fixed'><parent link='cart'/><child link='tool'/></joint>
-  </robot>)",
-                                                       "slider");
-  robot.tcp_frames = {robot.model->frame_id("tool")};
-  robot.acceleration_limits = Eigen::VectorXd::Constant(1, a_max);
-  return robot;
-}
-
 TEST(Ocp, BangBangRestToRest) {
-  const auto robot = slider(2.0);
+  const auto robot = test::slider(2.0);
   auto solve = [&](double d, int intervals) {
     dynamics::SE3 goal;
     goal.p = {d, 0.0, 0.0};
@@ -60,28 +41,9 @@ TEST(Ocp, BangBangRestToRest) {
   }
 }
 
-// A cart moving in the plane (x then y prismatic) with a sphere around it must pass a sphere
-// fixed to the world that stands on the straight line to its goal.
+// A cart moving in the plane must pass a pillar that stands on the straight line to its goal.
 TEST(Ocp, SelfCollisionSpheresAreAvoided) {
-  description::RobotDescription robot;
-  robot.name = "planar_cart";
-  robot.model = dynamics::build_model_from_urdf_string(R"(<robot name='planar_cart'>
-    <link name='world'/>
-    <link name='slide'/>
-    <link name='cart'><inertial><mass value='1'/>
-      <inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>
-    <joint name='x' type='prismatic'><parent link='world'/><child link='slide'/>
-      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
-    <joint name='y' type='prismatic'><parent link='slide'/><child link='cart'/>
-      <axis xyz='0 1 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
-  </robot>)",
-                                                       "planar_cart");
-  robot.tcp_frames = {robot.model->frame_id("cart")};
-  robot.acceleration_limits = Eigen::Vector2d(2.0, 2.0);
-  robot.collision.self_groups = {
-      {"pillar", robot.model->frame_id("world"), {{{1.0, -0.05, 0.0}, 0.3}}},
-      {"cart", robot.model->frame_id("cart"), {{{0.0, 0.0, 0.0}, 0.2}}}};
-  robot.collision.self_pairs = {{0, 1}};
+  const auto robot = test::planar_cart_and_pillar();
   dynamics::SE3 goal;
   goal.p = {2.0, 0.0, 0.0};
   OcpSettings settings;

@@ -1,0 +1,36 @@
+#pragma once
+// Checking a solution after every solve, between the knots too: the trajectory is resampled
+// (default 10x finer than the grid) with the interpolants of the transcription, and the worst
+// violation of every constraint family is reported with where it happens, together with the
+// joint torques that the motion needs (RNEA) against the URDF effort limits.
+#include <string>
+#include <vector>
+
+#include "tandem/planner/ocp.hpp"
+
+namespace tandem::planner {
+
+struct Verification {
+  double max_bound_violation = 0.0;   ///< worst excess over a position, velocity or acceleration
+                                      ///< limit (m, rad, /s, /s^2; <= 0 means within)
+  std::string bound_where;            ///< "robot_a joint elbow velocity at t = 0.31 s"
+  double min_collision_distance = 0;  ///< smallest sphere-surface distance of the checked pairs, m
+  std::string collision_where;        ///< "robot_a wrist/platform at t = 0.20 s"
+  double max_torque_ratio = 0.0;      ///< max |tau| / effort limit over joints and samples
+  std::string torque_where;
+  double terminal_position_error = 0.0;     ///< worst over the targets, m
+  double terminal_orientation_error = 0.0;  ///< worst over the targets, rad
+  int samples = 0;                          ///< time samples checked
+};
+
+/// Verifies `solution` of the problem (robots, settings) at `resample` points per interval.
+Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
+                    const OcpSolution& solution, int resample = 10);
+
+/// The transcription's interpolant at time t (s, within [0, t_opt]): positions, velocities and
+/// accelerations of robot r. Accelerations are linear between knots, velocities their
+/// integral, positions the cubic Hermite of the knot positions and velocities.
+void interpolate(const OcpSolution& solution, size_t robot, double t, Eigen::VectorXd& q,
+                 Eigen::VectorXd& qd, Eigen::VectorXd& qdd);
+
+}  // namespace tandem::planner

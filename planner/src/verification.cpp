@@ -1,0 +1,103 @@
+#include "tandem/planner/verification.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "tandem/dynamics/collision.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/dynamics/rnea.hpp"
+
+namespace tandem::planner {
+
+void interpolate(const OcpSolution& solution, size_t robot, double t, Eigen::VectorXd& q,
+                 Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
+  const Eigen::VectorXd& times = solution.times;
+  const Eigen::Index N = times.size() - 1;
+  Eigen::Index k = 0;
+  while (k + 1 < N && t > times[k + 1]) ++k;
+  const double h = times[k + 1] - times[k];
+  const double tau = std::clamp(t - times[k], 0.0, h), s = h > 0 ? tau / h : 0.0;
+  const auto& Q = solution.q[robot];
+  const auto& V = solution.qd[robot];
+  const auto& U = solution.qdd[robot];
+  const Eigen::VectorXd u0 = U.row(k).transpose(), u1 = U.row(k + 1).transpose();
+  qdd = u0 + s * (u1 - u0);
+  qd = V.row(k).transpose() + u0 * tau + (u1 - u0) * (0.5 * tau * s);
+  // Cubic Hermite of positions and velocities at the two knots.
+  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
+  const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
+  q = h00 * Q.row(k).transpose() + h10 * h * V.row(k).transpose() + h01 * Q.row(k + 1).transpose() +
+      h11 * h * V.row(k + 1).transpose();
+}
+
+namespace {
+std::string at_time(const std::string& what, double t) {
+  std::ostringstream s;
+  s << what << " at t = " << t << " s";
+  return s.str();
+}
+}  // namespace
+
+Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
+                    const OcpSolution& solution, int resample) {
+  Verification v;
+  v.max_bound_violation = -std::numeric_limits<double>::infinity();
+  v.min_collision_distance = std::numeric_limits<double>::infinity();
+  const int samples = settings.intervals * resample;
+  v.samples = samples + 1;
+  for (size_t r = 0; r < robots.size(); ++r) {
+    const auto& robot = *robots[r].robot;
+    const auto& model = *robot.model;
+    dynamics::Workspace ws(model);
+    Eigen::VectorXd q, qd, qdd, gradient(model.nv());
+    for (int i = 0; i <= samples; ++i) {
+      const double t = solution.t_opt * i / samples;
+      interpolate(solution, r, t, q, qd, qdd);
+      for (int j = 0; j < model.nv(); ++j) {
+        const auto& joint = model.joint(j);
+        const std::pair<double, const char*> excess[] = {
+            {std::max(joint.lower - q[j], q[j] - joint.upper), "position"},
+            {std::abs(qd[j]) - joint.velocity_limit, "velocity"},
+            {std::abs(qdd[j]) - robot.acceleration_limits[j], "acceleration"}};
+        for (const auto& [amount, kind] : excess)
+          if (amount > v.max_bound_violation) {
+            v.max_bound_violation = amount;
+            v.bound_where = at_time(robot.name + " joint " + joint.name + " " + kind, t);
+          }
+      }
+      const Eigen::VectorXd& tau = dynamics::rnea(model, ws, q, qd, qdd);
+      for (int j = 0; j < model.nv(); ++j) {
+        const double ratio = std::abs(tau[j]) / model.joint(j).effort_limit;
+        if (ratio > v.max_torque_ratio) {
+          v.max_torque_ratio = ratio;
+          v.torque_where = at_time(robot.name + " joint " + model.joint(j).name, t);
+        }
+      }
+      // rnea placed every body at q: the collision spheres read those placements.
+      const auto& collision = robot.collision;
+      for (const auto& [ga, gb] : collision.self_pairs) {
+        const auto& A = collision.self_groups[static_cast<size_t>(ga)];
+        const auto& B = collision.self_groups[static_cast<size_t>(gb)];
+        for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
+          for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb) {
+            const double d = dynamics::sphere_distance(model, ws, {&A, sa}, {&B, sb}, gradient);
+            if (d < v.min_collision_distance) {
+              v.min_collision_distance = d;
+              v.collision_where = at_time(robot.name + " " + A.name + "/" + B.name, t);
+            }
+          }
+      }
+    }
+    dynamics::forward_kinematics(model, ws, solution.q[r].bottomRows<1>().transpose());
+    for (const auto& target : robots[r].targets) {
+      const dynamics::SE3 T = dynamics::frame_placement(model, ws, target.frame);
+      v.terminal_position_error = std::max(v.terminal_position_error, (T.p - target.pose.p).norm());
+      if (target.orientation)
+        v.terminal_orientation_error =
+            std::max(v.terminal_orientation_error, rotation_error(T.R, target.pose.R).norm());
+    }
+  }
+  return v;
+}
+
+}  // namespace tandem::planner

@@ -1,0 +1,78 @@
+// Verification resamples between the knots: it reproduces the knots, finds the corners that
+// spheres cut between knots, and reports torques against the effort limits.
+#include <gtest/gtest.h>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/planner/verification.hpp"
+#include "test_problems.hpp"
+
+namespace tandem::planner {
+namespace {
+
+TEST(Verification, RobotAReach) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  dynamics::forward_kinematics(model, ws, *robot.home);
+  const int tcp = robot.tcp_frames[0];
+  dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
+  goal.p += Eigen::Vector3d(0.3, -0.2, -0.1);
+  const std::vector<OcpRobot> problem = {{&robot, *robot.home, {{tcp, goal}}}};
+  OcpSettings settings;
+  const OcpSolution s = solve_ocp(problem, settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+
+  // The interpolant passes through the knots (velocities to the defect tolerance: a knot is
+  // reached as the end of the interval before it).
+  Eigen::VectorXd q, qd, qdd;
+  for (int k = 0; k <= settings.intervals; k += 7) {
+    interpolate(s, 0, s.times[k], q, qd, qdd);
+    EXPECT_LT((q - s.q[0].row(k).transpose()).norm(), 1e-12);
+    EXPECT_LT((qd - s.qd[0].row(k).transpose()).norm(), 1e-8);
+    EXPECT_LT((qdd - s.qdd[0].row(k).transpose()).norm(), 1e-12);
+  }
+  const Verification v = verify(problem, settings, s);
+  EXPECT_EQ(v.samples, 10 * settings.intervals + 1);
+  EXPECT_LT(v.max_bound_violation, 1e-3) << v.bound_where;
+  EXPECT_GT(v.min_collision_distance, 0.0) << v.collision_where;
+  EXPECT_GT(v.max_torque_ratio, 0.0);
+  EXPECT_LT(v.max_torque_ratio, 1.0) << v.torque_where;
+  EXPECT_LT(v.terminal_position_error, 1e-6);
+  EXPECT_LT(v.terminal_orientation_error, 1e-6);
+}
+
+}  // namespace
+}  // namespace tandem::planner
+
+namespace tandem::planner {
+namespace {
+
+// Constraints hold at the knots only; verification must see what happens between them. One
+// interval from (0, 0) to (2, 0), at rest at both ends: both knots are clear of the pillar, the
+// motion between them goes straight through it.
+TEST(Verification, FindsCollisionsBetweenKnots) {
+  const auto robot = test::planar_cart_and_pillar();
+  dynamics::SE3 goal;
+  goal.p = {2.0, 0.0, 0.0};
+  OcpSettings settings;
+  settings.intervals = 1;
+  const std::vector<OcpRobot> problem = {
+      {&robot, Eigen::Vector2d(0.0, 0.0), {{robot.tcp_frames[0], goal, false}}}};
+  OcpSolution s;
+  s.t_opt = 2.0;
+  s.times = Eigen::Vector2d(0.0, 2.0);
+  s.q = {(Eigen::Matrix2d() << 0.0, 0.0, 2.0, 0.0).finished()};
+  s.qd = {Eigen::Matrix2d::Zero()};
+  s.qdd = {Eigen::Matrix2d::Zero()};
+  const Verification v = verify(problem, settings, s);
+  // Closest at t = 1 s, the cart at (1, 0): 0.05 m from the pillar's centre, radii 0.5.
+  EXPECT_NEAR(v.min_collision_distance, 0.05 - 0.5, 1e-12) << v.collision_where;
+  EXPECT_NE(v.collision_where.find("pillar/cart at t = 1 s"), std::string::npos)
+      << v.collision_where;
+  EXPECT_LT(v.terminal_position_error, 1e-12);
+}
+
+}  // namespace
+}  // namespace tandem::planner
