@@ -10,6 +10,9 @@ constexpr const char* kUsage = R"(usage: tandem COMMAND [ARGS]
 commands:
   demo [--config DIR]        load both robots of config/robots, print their models, and solve
                              a time-optimal reach of robot A
+  solve SCENARIO.yaml [--csv FILE]
+                             solve a scenario's OCP, print t_opt, iterations, solve time and the
+                             verification at 10x the grid; --csv writes the trajectory
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,
@@ -29,6 +32,7 @@ int main(int argc, char** argv) {
     if (command == "demo") return tandem::cli::demo_command(args);
     if (command == "model") return tandem::cli::model_command(args);
     if (command == "eval") return tandem::cli::eval_command(args);
+    if (command == "solve") return tandem::cli::solve_command(args);
     std::cerr << "tandem: unknown command '" << command << "'\n" << kUsage;
     return 2;
   } catch (const tandem::Error& e) {

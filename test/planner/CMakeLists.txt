@@ -1,2 +1,10 @@
-tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_verification.cpp)
+tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_verification.cpp
+  test_scenario.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner)
+
+# The command line on a shipped scenario: solves, verifies, writes the trajectory.
+add_test(NAME planner.cli_solve_point_to_point
+  COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
+    --csv ${CMAKE_CURRENT_BINARY_DIR}/point_to_point.csv)
+set_tests_properties(planner.cli_solve_point_to_point PROPERTIES
+  PASS_REGULAR_EXPRESSION "solved.*verification at 401 samples.*trajectory written")

@@ -1,0 +1,25 @@
+#pragma once
+// A problem described in a scenario YAML (config/scenarios/): the robots (robot YAML, start
+// state), their target TCP poses and the OCP settings. Every field is validated; errors name the
+// file and the field.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/planner/ocp.hpp"
+
+namespace tandem::planner {
+
+struct Scenario {
+  std::string name;
+  std::string file;
+  std::vector<std::unique_ptr<description::RobotDescription>> robots;  ///< owned, stable
+  std::vector<OcpRobot> problem;                                       ///< refers to `robots`
+  OcpSettings settings;
+};
+
+/// Loads and validates a scenario. Throws tandem::Error naming the file and field.
+Scenario load_scenario(const std::string& file);
+
+}  // namespace tandem::planner

@@ -1,0 +1,126 @@
+#include "tandem/planner/scenario.hpp"
+
+#include <filesystem>
+
+#include "tandem/description/yaml.hpp"
+#include "tandem/dynamics/error.hpp"
+
+namespace tandem::planner {
+namespace {
+
+using description::YamlField;
+
+std::string relative_to(const std::string& file, const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? path : (std::filesystem::path(file).parent_path() / p).string();
+}
+
+Eigen::VectorXd load_start(const YamlField& field, const description::RobotDescription& robot) {
+  const auto& model = *robot.model;
+  if (field.node().IsScalar()) {
+    if (field.as_string() != "home") field.fail("expected 'home' or a map of joint positions");
+    if (!robot.home) field.fail("robot '" + robot.name + "' has no home pose in its YAML");
+    return *robot.home;
+  }
+  // A map: every joint given, within its limits (a start outside them is bad input).
+  Eigen::VectorXd q(model.nq());
+  for (int j = 0; j < model.nq(); ++j) {
+    const auto& joint = model.joint(j);
+    q[j] = field[joint.name].as_double(joint.lower, joint.upper);
+  }
+  for (const auto& key : field.keys()) {
+    bool known = false;
+    for (const auto& joint : model.joints()) known |= joint.name == key;
+    if (!known) field.fail("'" + key + "' is not a joint of robot '" + robot.name + "'");
+  }
+  return q;
+}
+
+FrameTarget load_target(const YamlField& field, const description::RobotDescription& robot) {
+  field.allow_keys({"frame", "position", "orientation"});
+  FrameTarget t;
+  const std::string frame = field["frame"].as_string();
+  bool is_tcp = false;
+  for (int f : robot.tcp_frames) is_tcp |= robot.model->frame(f).name == frame;
+  if (!is_tcp)
+    field["frame"].fail("'" + frame + "' is not a TCP frame of robot '" + robot.name + "'");
+  t.frame = robot.model->frame_id(frame);
+  t.pose.p = field["position"].as_vector(3);
+  if (const auto o = field.optional("orientation")) {
+    const Eigen::VectorXd w = o->as_vector(4);
+    if (std::abs(w.norm() - 1.0) > 1e-6) o->fail("quaternion (w, x, y, z) must have unit norm");
+    t.pose.R = Eigen::Quaterniond(w[0], w[1], w[2], w[3]).toRotationMatrix();
+  } else {
+    t.orientation = false;
+  }
+  return t;
+}
+
+void load_settings(const YamlField& f, OcpSettings& s) {
+  f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
+                "max_iterations", "max_final_time", "exact_hessian", "self_collision",
+                "collision_margin", "screening_distance"});
+  if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
+  if (auto v = f.optional("cost")) {
+    const std::string c = v->as_string();
+    if (c == "time")
+      s.cost = Cost::kTime;
+    else if (c == "time_and_effort")
+      s.cost = Cost::kTimeAndEffort;
+    else
+      v->fail("'" + c + "': expected time (J1) or time_and_effort (J2)");
+  }
+  if (auto v = f.optional("effort_weight")) s.effort_weight = v->as_double(0.0, 1e6);
+  // Only what is implemented is accepted, so a scenario never silently runs something else.
+  if (auto v = f.optional("transcription"))
+    if (v->as_string() != "trapezoidal") v->fail("'" + v->as_string() + "': expected trapezoidal");
+  if (auto v = f.optional("model"))
+    if (v->as_string() != "int") v->fail("'" + v->as_string() + "': expected int");
+  if (auto v = f.optional("tolerance")) s.tolerance = v->as_double(1e-12, 1.0);
+  if (auto v = f.optional("max_iterations")) s.max_iterations = v->as_int(1, 100000);
+  if (auto v = f.optional("max_final_time")) s.max_final_time = v->as_double(1e-3, 3600.0);
+  if (auto v = f.optional("exact_hessian")) s.exact_hessian = v->as_bool();
+  if (auto v = f.optional("self_collision")) s.self_collision = v->as_bool();
+  if (auto v = f.optional("collision_margin")) s.collision_margin = v->as_double(0.0, 1.0);
+  if (auto v = f.optional("screening_distance")) s.screening_distance = v->as_double(0.0, 1e9);
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& file) {
+  const YamlField root = YamlField::load_file(file);
+  root.allow_keys({"name", "robots", "ocp"});
+  Scenario scenario;
+  scenario.file = file;
+  scenario.name = root["name"].as_string();
+  const YamlField robots = root["robots"];
+  if (robots.size() == 0) robots.fail("at least one robot is needed");
+  for (size_t i = 0; i < robots.size(); ++i) {
+    const YamlField r = robots.at(i);
+    r.allow_keys({"description", "start", "targets"});
+    const YamlField description = r["description"];
+    try {
+      scenario.robots.push_back(std::make_unique<description::RobotDescription>(
+          description::load_robot_description(relative_to(file, description.as_string()))));
+    } catch (const Error& e) {
+      description.fail(e.what());
+    }
+    const auto& robot = *scenario.robots.back();
+    OcpRobot entry;
+    entry.robot = &robot;
+    entry.q0 = load_start(r["start"], robot);
+    const YamlField targets = r["targets"];
+    if (targets.size() == 0) targets.fail("at least one target is needed");
+    for (size_t t = 0; t < targets.size(); ++t)
+      entry.targets.push_back(load_target(targets.at(t), robot));
+    scenario.problem.push_back(std::move(entry));
+  }
+  if (scenario.robots.size() > 1)
+    robots.fail(
+        "one robot per scenario for now: inter-robot collision and cooperative "
+        "constraints are not in the OCP yet");
+  if (const auto ocp = root.optional("ocp")) load_settings(*ocp, scenario.settings);
+  return scenario;
+}
+
+}  // namespace tandem::planner

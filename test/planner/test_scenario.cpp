@@ -1,0 +1,86 @@
+// Scenario YAML: the shipped scenarios load and solve; every kind of bad field is an error that
+// names the file and the field.
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "tandem/dynamics/error.hpp"
+#include "tandem/planner/scenario.hpp"
+
+namespace tandem::planner {
+namespace {
+
+const std::string kScenarios = std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/";
+
+TEST(Scenario, PointToPointLoadsAndSolves) {
+  const Scenario s = load_scenario(kScenarios + "robot_a_point_to_point.yaml");
+  EXPECT_EQ(s.name, "robot_a_point_to_point");
+  ASSERT_EQ(s.problem.size(), 1u);
+  EXPECT_EQ(s.problem[0].robot->name, "robot_a");
+  ASSERT_EQ(s.problem[0].targets.size(), 1u);
+  EXPECT_TRUE(s.problem[0].targets[0].orientation);
+  EXPECT_EQ(s.settings.intervals, 40);
+  EXPECT_EQ(s.settings.cost, Cost::kTimeAndEffort);
+  const OcpSolution solution = solve_ocp(s.problem, s.settings);
+  EXPECT_EQ(solution.status, OcpStatus::kSolved) << solution.message;
+}
+
+void expect_error(const std::function<void(YAML::Node&)>& edit, const std::string& fragment) {
+  YAML::Node doc = YAML::LoadFile(kScenarios + "robot_a_point_to_point.yaml");
+  doc["robots"][0]["description"] = std::string(TANDEM_SOURCE_DIR) + "/config/robots/robot_a.yaml";
+  edit(doc);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("tandem_scenario_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(path);
+    out << doc;
+  }
+  try {
+    load_scenario(path.string());
+    ADD_FAILURE() << "expected an error containing '" << fragment << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Scenario, Errors) {
+  expect_error([](YAML::Node& d) { d["robot"] = 1; }, "unknown key 'robot'");
+  expect_error([](YAML::Node& d) { d["ocp"]["cost"] = "fast"; },
+               "field 'ocp.cost': 'fast': expected time (J1) or time_and_effort (J2)");
+  expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = 1; },
+               "field 'ocp.intervals': value 1 out of range");
+  expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },
+               "field 'ocp.transcription'");
+  expect_error([](YAML::Node& d) { d["robots"][0]["targets"][0]["frame"] = "base_link"; },
+               "field 'robots[0].targets[0].frame': 'base_link' is not a TCP frame");
+  expect_error(
+      [](YAML::Node& d) {
+        d["robots"][0]["targets"][0]["orientation"] = std::vector<double>{1, 1, 0, 0};
+      },
+      "must have unit norm");
+  expect_error(
+      [](YAML::Node& d) {
+        YAML::Node start;
+        for (const char* j : {"base_x", "base_y", "base_yaw", "shoulder_pan", "shoulder_lift",
+                              "elbow", "wrist_1", "wrist_2", "wrist_3"})
+          start[j] = 0.0;
+        start["lift"] = 0.9;  // beyond the 0.6 m stroke
+        d["robots"][0]["start"] = start;
+      },
+      "field 'robots[0].start.lift': value 0.9 out of range");
+  expect_error([](YAML::Node& d) { d["robots"][0]["start"] = "park"; },
+               "field 'robots[0].start': expected 'home' or a map");
+  expect_error([](YAML::Node& d) { d["robots"][0]["description"] = "/nonexistent.yaml"; },
+               "field 'robots[0].description'");
+  expect_error([](YAML::Node& d) { d["robots"][0].remove("targets"); },
+               "missing required key 'targets'");
+}
+
+}  // namespace
+}  // namespace tandem::planner
