@@ -83,6 +83,11 @@ int solve_command(const Args& args) {
   std::printf("  largest |tau| / effort  %.3f (%s)\n", v.max_torque_ratio, v.torque_where.c_str());
   std::printf("  terminal pose error     %.2e m, %.2e rad\n", v.terminal_position_error,
               v.terminal_orientation_error);
+  std::printf("  largest payload         %.2f kg at the TCPs (%s)\n", v.max_payload,
+              v.payload_where.c_str());
+  std::printf("  TCP path length        ");
+  for (double l : v.tcp_path_lengths) std::printf(" %.4f m", l);
+  std::printf("\n");
   if (!csv.empty()) {
     write_csv(csv, scenario, s);
     std::printf("trajectory written to %s\n", csv.c_str());

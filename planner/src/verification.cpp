@@ -43,13 +43,17 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& sett
   Verification v;
   v.max_bound_violation = -std::numeric_limits<double>::infinity();
   v.min_collision_distance = std::numeric_limits<double>::infinity();
+  v.max_payload = std::numeric_limits<double>::infinity();
   const int samples = settings.intervals * resample;
   v.samples = samples + 1;
   for (size_t r = 0; r < robots.size(); ++r) {
     const auto& robot = *robots[r].robot;
     const auto& model = *robot.model;
     dynamics::Workspace ws(model);
-    Eigen::VectorXd q, qd, qdd, gradient(model.nv());
+    Eigen::VectorXd q, qd, qdd, gradient(model.nv()), tau_per_kg(model.nv());
+    const size_t first_tcp = v.tcp_path_lengths.size();
+    v.tcp_path_lengths.resize(first_tcp + robot.tcp_frames.size(), 0.0);
+    std::vector<Eigen::Vector3d> previous(robot.tcp_frames.size());
     for (int i = 0; i <= samples; ++i) {
       const double t = solution.t_opt * i / samples;
       interpolate(solution, r, t, q, qd, qdd);
@@ -65,12 +69,32 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& sett
             v.bound_where = at_time(robot.name + " joint " + joint.name + " " + kind, t);
           }
       }
-      const Eigen::VectorXd& tau = dynamics::rnea(model, ws, q, qd, qdd);
+      const Eigen::VectorXd tau = dynamics::rnea(model, ws, q, qd, qdd);
       for (int j = 0; j < model.nv(); ++j) {
         const double ratio = std::abs(tau[j]) / model.joint(j).effort_limit;
         if (ratio > v.max_torque_ratio) {
           v.max_torque_ratio = ratio;
           v.torque_where = at_time(robot.name + " joint " + model.joint(j).name, t);
+        }
+      }
+      // A payload's weight at the TCPs adds torques linear in its mass: tau + m tau_per_kg.
+      tau_per_kg.setZero();
+      for (size_t c = 0; c < robot.tcp_frames.size(); ++c) {
+        const auto& J = dynamics::frame_jacobian(model, ws, robot.tcp_frames[c],
+                                                 dynamics::ReferenceFrame::kLocalWorldAligned);
+        const Eigen::Vector3d weight_per_kg = model.gravity() / robot.tcp_frames.size();
+        tau_per_kg -= J.topRows<3>().transpose() * weight_per_kg;
+        const Eigen::Vector3d p = dynamics::frame_placement(model, ws, robot.tcp_frames[c]).p;
+        if (i > 0) v.tcp_path_lengths[first_tcp + c] += (p - previous[c]).norm();
+        previous[c] = p;
+      }
+      for (int j = 0; j < model.nv(); ++j) {
+        const double e = model.joint(j).effort_limit, t1 = tau_per_kg[j];
+        if (std::abs(t1) < 1e-12) continue;
+        const double m = std::max(0.0, (e - (t1 > 0 ? tau[j] : -tau[j])) / std::abs(t1));
+        if (m < v.max_payload) {
+          v.max_payload = m;
+          v.payload_where = at_time(robot.name + " joint " + model.joint(j).name, t);
         }
       }
       // rnea placed every body at q: the collision spheres read those placements.

@@ -4,6 +4,7 @@
 
 #include "tandem/description/robot.hpp"
 #include "tandem/dynamics/kinematics.hpp"
+#include "tandem/dynamics/rnea.hpp"
 #include "tandem/planner/verification.hpp"
 #include "test_problems.hpp"
 
@@ -41,6 +42,27 @@ TEST(Verification, RobotAReach) {
   EXPECT_LT(v.max_torque_ratio, 1.0) << v.torque_where;
   EXPECT_LT(v.terminal_position_error, 1e-6);
   EXPECT_LT(v.terminal_orientation_error, 1e-6);
+  ASSERT_EQ(v.tcp_path_lengths.size(), 1u);
+  EXPECT_GT(v.tcp_path_lengths[0], (goal.p - dynamics::frame_placement(model, ws, tcp).p).norm());
+
+  // The payload limit, checked with RNEA's own external wrench: at that mass the worst joint
+  // just reaches its effort limit, and 1 % less stays within every limit.
+  ASSERT_GT(v.max_payload, 0.0);
+  ASSERT_TRUE(std::isfinite(v.max_payload));
+  auto worst_ratio = [&](double mass) {
+    double worst = 0.0;
+    for (int i = 0; i < v.samples; ++i) {
+      interpolate(s, 0, s.t_opt * i / (v.samples - 1), q, qd, qdd);
+      dynamics::forward_kinematics(model, ws, q);
+      dynamics::FrameWrench w{tcp, dynamics::Vector6::Zero()};
+      w.wrench.head<3>() = mass * model.gravity();
+      const Eigen::VectorXd tau = dynamics::rnea(model, ws, q, qd, qdd, std::span(&w, 1));
+      worst = std::max(worst, (tau.array().abs() / model.effort_limits().array()).maxCoeff());
+    }
+    return worst;
+  };
+  EXPECT_NEAR(worst_ratio(v.max_payload), 1.0, 1e-9) << v.payload_where;
+  EXPECT_LT(worst_ratio(0.99 * v.max_payload), 1.0);
 }
 
 }  // namespace

@@ -18,6 +18,13 @@ struct Verification {
   std::string collision_where;        ///< "robot_a wrist/platform at t = 0.20 s"
   double max_torque_ratio = 0.0;      ///< max |tau| / effort limit over joints and samples
   std::string torque_where;
+  /// Largest workpiece mass (kg) the motion could carry within the effort limits, its weight
+  /// shared equally by the robot's TCPs (the paper's payload figure); infinity if unbounded.
+  double max_payload = 0.0;
+  std::string payload_where;  ///< the joint and time that limit it
+  /// Length of every TCP's path (robots in order, each robot's TCPs in order), m: how much the
+  /// motion detours (J1 against J2).
+  std::vector<double> tcp_path_lengths;
   double terminal_position_error = 0.0;     ///< worst over the targets, m
   double terminal_orientation_error = 0.0;  ///< worst over the targets, rad
   int samples = 0;                          ///< time samples checked
