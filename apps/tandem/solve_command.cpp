@@ -74,14 +74,14 @@ int solve_command(const Args& args) {
               s.iterations, s.ipopt_status, 1e3 * s.solve_time);
   std::printf("  %d collision constraints in the NLP after %d screening round(s)\n",
               s.collision_rows, s.screening_rounds);
-  const planner::Verification v = planner::verify(scenario.problem, scenario.settings, s);
+  const planner::Verification v = planner::verify(scenario.problem, s);
   std::printf("verification at %d samples (10x the grid):\n", v.samples);
   std::printf("  worst bound excess      %+.3e (%s)\n", v.max_bound_violation,
               v.bound_where.c_str());
   std::printf("  least sphere distance   %+.4f m (%s)\n", v.min_collision_distance,
               v.collision_where.c_str());
   std::printf("  largest |tau| / effort  %.3f (%s)\n", v.max_torque_ratio, v.torque_where.c_str());
-  std::printf("  terminal pose error     %.2e m, %.2e rad\n", v.terminal_position_error,
+  std::printf("  waypoint pose error     %.2e m, %.2e rad\n", v.terminal_position_error,
               v.terminal_orientation_error);
   std::printf("  largest payload         %.2f kg at the TCPs (%s)\n", v.max_payload,
               v.payload_where.c_str());

@@ -4,10 +4,10 @@ name: robot_a_point_to_point
 robots:
   - description: ../robots/robot_a.yaml   # relative to this file
     start: home                           # or a map with every joint's position
-    targets:
-      - frame: tool0_a
-        position: [0.95, -0.15, 1.00]     # m, world
-        orientation: [0.0, 0.70710678118654752, 0.70710678118654752, 0.0]  # w, x, y, z
+    waypoints:                            # passed in turn; one free-time phase each
+      - - frame: tool0_a                  # each waypoint: poses of one or more TCPs
+          position: [0.95, -0.15, 1.00]   # m, world
+          orientation: [0.0, 0.70710678118654752, 0.70710678118654752, 0.0]  # w, x, y, z
 ocp:
   intervals: 40
   cost: time_and_effort                   # J2 = t_f + integral of u^T Q u

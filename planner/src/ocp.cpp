@@ -19,31 +19,39 @@ namespace {
 using Ipopt::Index;
 using Ipopt::Number;
 
-// Variables, knot after knot: [q (nt), qd (nt), u (nt)] for k = 0..N, then t_f. The robots are
-// stacked in each block (robot r at offset_[r]), so every defect row touches one joint.
-// Constraints: trapezoidal defects (2 nt per interval), then per terminal target its position
-// (3 rows) and, when prescribed, quaternion vector (3) and branch inequality (1), then the
-// self-collision sphere pairs (11) of the active set: (knot, pair) rows, knots 1..N (knot 0 is
-// the fixed start). solve_ocp screens the pairs: only those close along the current trajectory
-// enter, and pairs found close after a solve are added before solving again.
+// Variables, knot after knot: [q (nt), qd (nt), u (nt)] for k = 0..K (K = P N intervals, P
+// phases of N), then the phase durations T_0..T_(P-1). The robots are stacked in each block
+// (robot r at offset_[r]), so every defect row touches one joint; interval k lasts T_(k / N) / N.
+// Constraints: trapezoidal defects (2 nt per interval), then per target its position (3 rows)
+// and, when prescribed, quaternion vector (3) and branch inequality (1) at the knot ending its
+// phase, then the self-collision sphere pairs (11) of the active set: (knot, pair) rows, knots
+// 1..K (knot 0 is the fixed start). solve_ocp screens the pairs: only those close along the
+// current trajectory enter, and pairs found close after a solve are added before solving again.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
+  /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
   IntTrapezoidalNlp(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
-                    const std::vector<Eigen::VectorXd>& q_goal)
-      : robots_(robots), settings_(settings), q_goal_(q_goal), N_(settings.intervals) {
+                    const std::vector<std::vector<Eigen::VectorXd>>& q_goal)
+      : robots_(robots),
+        settings_(settings),
+        q_goal_(q_goal),
+        N_(settings.intervals),
+        P_(static_cast<int>(q_goal.front().size())),
+        K_(P_ * N_) {
     for (const auto& r : robots_) {
       offset_.push_back(nt_);
       nt_ += r.robot->model->nv();
       ws_.emplace_back(*r.robot->model);
-      for (const auto& t : r.targets) {
-        target_row_.push_back(N_ * 2 * nt_ + pose_rows_);
-        target_size_.push_back(t.orientation ? 7 : 3);
-        pose_rows_ += target_size_.back();
-      }
     }
-    targets_ = static_cast<int>(target_row_.size());
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (const auto& t : robots_[r].targets) {
+        targets_.push_back({static_cast<int>(r), &t, (t.waypoint + 1) * N_,
+                            K_ * 2 * nt_ + pose_rows_, t.orientation ? 7 : 3});
+        pose_rows_ += targets_.back().size;
+      }
+    errors_.resize(targets_.size());
     block_ = 3 * nt_;
-    n_ = (N_ + 1) * block_ + 1;
+    n_ = (K_ + 1) * block_ + P_;
     if (settings_.self_collision)
       for (size_t r = 0; r < robots_.size(); ++r) {
         const auto& collision = robots_[r].robot->collision;
@@ -55,11 +63,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
               self_pairs_.push_back({static_cast<int>(r), {&A, sa}, {&B, sb}});
         }
       }
-    collision_row0_ = N_ * 2 * nt_ + pose_rows_;
+    collision_row0_ = K_ * 2 * nt_ + pose_rows_;
     m_ = collision_row0_;
     for (const auto& r : robots_) {
-      knot_hessian_.push_back(Eigen::MatrixXd::Zero(r.robot->model->nv(), r.robot->model->nv()));
-      gradient_.push_back(Eigen::VectorXd::Zero(r.robot->model->nv()));
+      const int nv = r.robot->model->nv();
+      block_hessian_.push_back(Eigen::MatrixXd::Zero(nv, nv));
+      gradient_.push_back(Eigen::VectorXd::Zero(nv));
     }
     build_jacobian_structure();
     build_hessian_structure();
@@ -87,16 +96,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     jac_cols_.clear();
     hess_rows_.clear();
     hess_cols_.clear();
-    pose_hessian_.clear();
     build_jacobian_structure();
     build_hessian_structure();
   }
-  const std::vector<CollisionRow>& active() const { return active_; }
 
   /// The candidate rows whose distance along trajectory x is below `threshold` (m).
   std::vector<CollisionRow> close_pairs(const Number* x, double threshold) {
     std::vector<CollisionRow> rows;
-    for (int k = 1; k <= N_; ++k) {
+    for (int k = 1; k <= K_; ++k) {
       if (!set_knot(x, k)) break;
       for (size_t p = 0; p < self_pairs_.size(); ++p) {
         const SelfPair& pair = self_pairs_[p];
@@ -127,7 +134,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
   bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
-    for (int k = 0; k <= N_; ++k) {
+    for (int k = 0; k <= K_; ++k) {
       for (size_t r = 0; r < robots_.size(); ++r) {
         const auto& model = *robots_[r].robot->model;
         const Eigen::VectorXd& acc = robots_[r].robot->acceleration_limits;
@@ -135,10 +142,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           const auto& joint = model.joint(j);
           const int iq = q_index(k, static_cast<int>(r), j);
           // The start is fixed through its bounds (Ipopt removes fixed variables); the end is
-          // at rest.
+          // at rest; waypoints in between are passed with any velocity.
           x_l[iq] = k == 0 ? robots_[r].q0[j] : joint.lower;
           x_u[iq] = k == 0 ? robots_[r].q0[j] : joint.upper;
-          const bool at_rest = k == 0 || k == N_;
+          const bool at_rest = k == 0 || k == K_;
           x_l[iq + nt_] = at_rest ? 0.0 : -joint.velocity_limit;
           x_u[iq + nt_] = at_rest ? 0.0 : joint.velocity_limit;
           x_l[iq + 2 * nt_] = -acc[j];
@@ -146,14 +153,15 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
-    x_l[n_ - 1] = 1e-3;
-    x_u[n_ - 1] = settings_.max_final_time;
+    for (int p = 0; p < P_; ++p) {
+      x_l[t_index(p)] = 1e-3;
+      x_u[t_index(p)] = settings_.max_final_time;
+    }
     for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
-    for (int t = 0; t < targets_; ++t) {
-      if (target_size_[static_cast<size_t>(t)] < 7) continue;
-      const int row = target_row_[static_cast<size_t>(t)] + 6;
-      g_l[row] = kOrientationBranchBound;
-      g_u[row] = 2e19;  // Ipopt's infinity
+    for (const auto& t : targets_) {
+      if (t.size < 7) continue;
+      g_l[t.row + 6] = kOrientationBranchBound;
+      g_u[t.row + 6] = 2e19;  // Ipopt's infinity
     }
     for (int row = collision_row0_; row < m_; ++row) {
       g_l[row] = settings_.collision_margin;
@@ -168,61 +176,73 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       std::copy(x_start.begin(), x_start.end(), x);
       return true;
     }
-    // A smooth rest-to-rest blend q0 -> IK solution, q(s) = q0 + (3 s^2 - 2 s^3) dq, over the
-    // slowest joint's bang-bang time stretched by 1.25 so that its peak acceleration (6 dq /
-    // T^2 for the blend) stays within the limit reached by bang-bang (4 dq / T^2).
-    double T = 0.1;
-    for (size_t r = 0; r < robots_.size(); ++r) {
-      const auto& model = *robots_[r].robot->model;
-      for (int j = 0; j < model.nv(); ++j) {
-        const double d = std::abs(q_goal_[r][j] - robots_[r].q0[j]);
-        const double a = robots_[r].robot->acceleration_limits[j];
-        const double v = model.joint(j).velocity_limit;
-        T = std::max(T, d <= v * v / a ? 2.0 * std::sqrt(d / a) : d / v + v / a);
-      }
-    }
-    T = std::min(1.25 * T, settings_.max_final_time);
-    for (int k = 0; k <= N_; ++k) {
-      const double s = static_cast<double>(k) / N_;
+    // Per phase a smooth rest-to-rest blend between the inverse-kinematics configurations,
+    // q(s) = a + (3 s^2 - 2 s^3) (b - a), over the slowest joint's bang-bang time stretched by
+    // 1.25 so that the blend's peak acceleration (6 d / T^2) stays within the limit that
+    // bang-bang reaches (4 d / T^2).
+    for (int p = 0; p < P_; ++p) {
+      double T = 0.1;
       for (size_t r = 0; r < robots_.size(); ++r) {
-        for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
-          const double dq = q_goal_[r][j] - robots_[r].q0[j];
-          const int iq = q_index(k, static_cast<int>(r), j);
-          x[iq] = robots_[r].q0[j] + (3 * s * s - 2 * s * s * s) * dq;
-          x[iq + nt_] = (6 * s - 6 * s * s) * dq / T;
-          x[iq + 2 * nt_] = (6 - 12 * s) * dq / (T * T);
+        const auto& model = *robots_[r].robot->model;
+        for (int j = 0; j < model.nv(); ++j) {
+          const double d = std::abs(q_goal_[r][static_cast<size_t>(p)][j] - phase_start(r, p)[j]);
+          const double a = robots_[r].robot->acceleration_limits[j];
+          const double v = model.joint(j).velocity_limit;
+          T = std::max(T, d <= v * v / a ? 2.0 * std::sqrt(d / a) : d / v + v / a);
+        }
+      }
+      T = std::min(1.25 * T, settings_.max_final_time);
+      x[t_index(p)] = T;
+      for (int k = p * N_; k <= (p + 1) * N_; ++k) {
+        const double s = static_cast<double>(k - p * N_) / N_;
+        for (size_t r = 0; r < robots_.size(); ++r) {
+          const Eigen::VectorXd& a = phase_start(r, p);
+          const Eigen::VectorXd& b = q_goal_[r][static_cast<size_t>(p)];
+          for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
+            const double dq = b[j] - a[j];
+            const int iq = q_index(k, static_cast<int>(r), j);
+            x[iq] = a[j] + (3 * s * s - 2 * s * s * s) * dq;
+            x[iq + nt_] = (6 * s - 6 * s * s) * dq / T;
+            x[iq + 2 * nt_] = (6 - 12 * s) * dq / (T * T);
+          }
         }
       }
     }
-    x[n_ - 1] = T;
     return true;
   }
 
+  // J1 = sum of T_p; J2 adds the trapezoidal quadrature of w u^T u: per phase (T_p / N) times
+  // the knot efforts, weighted 1/2 at the phase's ends.
   bool eval_f(Index, const Number* x, bool, Number& f) override {
-    f = x[n_ - 1];
-    if (settings_.cost == Cost::kTimeAndEffort) f += x[n_ - 1] / N_ * effort_sum(x);
+    f = 0.0;
+    for (int p = 0; p < P_; ++p) {
+      const double T = x[t_index(p)];
+      f += T;
+      if (settings_.cost == Cost::kTimeAndEffort) f += T / N_ * phase_effort(x, p);
+    }
     return true;
   }
 
   bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
     std::fill(grad, grad + n_, 0.0);
-    grad[n_ - 1] = 1.0;
-    if (settings_.cost != Cost::kTimeAndEffort) return true;
-    const double T = x[n_ - 1], w = settings_.effort_weight;
-    for (int k = 0; k <= N_; ++k) {
-      const double end = (k == 0 || k == N_) ? 0.5 : 1.0;  // trapezoidal quadrature weights
-      for (int j = 0; j < nt_; ++j) {
-        const int iu = k * block_ + 2 * nt_ + j;
-        grad[iu] = 2.0 * T / N_ * end * w * x[iu];
-      }
+    const bool effort = settings_.cost == Cost::kTimeAndEffort;
+    const double w = settings_.effort_weight;
+    for (int p = 0; p < P_; ++p) {
+      const double T = x[t_index(p)];
+      grad[t_index(p)] = 1.0 + (effort ? phase_effort(x, p) / N_ : 0.0);
+      if (!effort) continue;
+      for (int k = p * N_; k <= (p + 1) * N_; ++k)
+        for (int j = 0; j < nt_; ++j) {
+          const int iu = u_index(k, j);
+          grad[iu] += 2.0 * T / N_ * end_weight(k, p) * w * x[iu];
+        }
     }
-    grad[n_ - 1] += effort_sum(x) / N_;
     return true;
   }
 
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
-    const double h = x[n_ - 1] / N_;
-    for (int k = 0; k < N_; ++k) {
+    for (int k = 0; k < K_; ++k) {
+      const double h = x[t_index(k / N_)] / N_;
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
@@ -230,9 +250,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         g[row + nt_] = x[b + nt_] - x[a + nt_] - 0.5 * h * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
     }
-    if (!terminal_poses(x)) return false;
-    for (size_t t = 0; t < errors_.size(); ++t)
-      for (int i = 0; i < target_size_[t]; ++i) g[target_row_[t] + i] = errors_[t].value[i];
+    if (!target_errors(x)) return false;
+    for (size_t t = 0; t < targets_.size(); ++t)
+      for (int i = 0; i < targets_[t].size; ++i) g[targets_[t].row + i] = errors_[t].value[i];
     return for_each_collision_pair(x, [&](int row, const SelfPair& p) {
       g[row] = dynamics::sphere_distance(model_of(p), ws_of(p), p.a, p.b, gradient_of(p));
     });
@@ -247,18 +267,18 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       }
       return true;
     }
-    const double h = x[n_ - 1] / N_;
     Index e = 0;
-    for (int k = 0; k < N_; ++k) {
+    for (int k = 0; k < K_; ++k) {
+      const double h = x[t_index(k / N_)] / N_;
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
-        // position defect: q_a, q_b, qd_a, qd_b, t_f
+        // position defect: q_a, q_b, qd_a, qd_b, T_p
         values[e++] = -1.0;
         values[e++] = 1.0;
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * h;
         values[e++] = -0.5 / N_ * (x[a + nt_] + x[b + nt_]);
-        // velocity defect: qd_a, qd_b, u_a, u_b, t_f
+        // velocity defect: qd_a, qd_b, u_a, u_b, T_p
         values[e++] = -1.0;
         values[e++] = 1.0;
         values[e++] = -0.5 * h;
@@ -266,13 +286,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         values[e++] = -0.5 / N_ * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
     }
-    if (!terminal_poses(x)) return false;
-    size_t t = 0;
-    for (size_t r = 0; r < robots_.size(); ++r)
-      for (size_t i = 0; i < robots_[r].targets.size(); ++i, ++t)
-        for (int row = 0; row < target_size_[t]; ++row)
-          for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
-            values[e++] = errors_[t].jacobian(row, j);
+    if (!target_errors(x)) return false;
+    for (size_t t = 0; t < targets_.size(); ++t)
+      for (int row = 0; row < targets_[t].size; ++row)
+        for (int j = 0; j < robots_[static_cast<size_t>(targets_[t].robot)].robot->model->nv(); ++j)
+          values[e++] = errors_[t].jacobian(row, j);
     return for_each_collision_pair(x, [&](int, const SelfPair& p) {
       Eigen::VectorXd& gradient = gradient_of(p);
       dynamics::sphere_distance(model_of(p), ws_of(p), p.a, p.b, gradient);
@@ -280,6 +298,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     });
   }
 
+  // Entries in the order of build_hessian_structure; repeated entries are summed by Ipopt.
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index nele, Index* rows, Index* cols, Number* values) override {
     if (!values) {
@@ -290,55 +309,57 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       return true;
     }
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
-    const double T = x[n_ - 1], w = settings_.effort_weight;
+    const double w = settings_.effort_weight;
     Index e = 0;
-    // Defects are bilinear in t_f and the velocities (position rows) or controls (velocity
-    // rows): d^2 / dt_f dv = -1 / (2 N) from each neighbouring interval.
-    for (int k = 0; k <= N_; ++k) {
-      const double end = (k == 0 || k == N_) ? 0.5 : 1.0;
+    // Defects are bilinear in T_p and the velocities (position rows) or controls (velocity
+    // rows): d^2 / dT_p dv = -1 / (2 N) for both knots of the interval.
+    for (int k = 0; k < K_; ++k)
       for (int j = 0; j < nt_; ++j) {
-        double lp = 0.0, lv = 0.0;
-        for (int interval : {k - 1, k}) {
-          if (interval < 0 || interval >= N_) continue;
-          lp += lambda[interval * 2 * nt_ + j];
-          lv += lambda[interval * 2 * nt_ + nt_ + j];
+        const double lp = lambda[k * 2 * nt_ + j], lv = lambda[k * 2 * nt_ + nt_ + j];
+        values[e++] = -0.5 / N_ * lp;  // (T_p, qd_a)
+        values[e++] = -0.5 / N_ * lp;  // (T_p, qd_b)
+        values[e++] = -0.5 / N_ * lv;  // (T_p, u_a)
+        values[e++] = -0.5 / N_ * lv;  // (T_p, u_b)
+      }
+    // J2: (T_p / N) w u^T u per knot of the phase.
+    if (effort)
+      for (int p = 0; p < P_; ++p)
+        for (int k = p * N_; k <= (p + 1) * N_; ++k)
+          for (int j = 0; j < nt_; ++j) {
+            const double c = obj_factor * 2.0 / N_ * end_weight(k, p) * w;
+            values[e++] = c * x[u_index(k, j)];  // (T_p, u_k)
+            values[e++] = c * x[t_index(p)];     // (u_k, u_k)
+          }
+    // Targets: one dense block per robot and waypoint.
+    if (!target_errors(x)) return false;
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (int p = 0; p < P_; ++p) {
+        Eigen::MatrixXd& H = block_hessian_[r];
+        H.setZero();
+        set_robot_knot(x, r, (p + 1) * N_);
+        for (size_t t = 0; t < targets_.size(); ++t) {
+          if (targets_[t].robot != static_cast<int>(r) || targets_[t].target->waypoint != p)
+            continue;
+          Eigen::Matrix<double, 7, 1> weights = Eigen::Matrix<double, 7, 1>::Zero();
+          for (int i = 0; i < targets_[t].size; ++i) weights[i] = lambda[targets_[t].row + i];
+          add_pose_error_hessian(*robots_[r].robot->model, ws_[r], targets_[t].target->frame,
+                                 targets_[t].target->pose, weights, H);
         }
-        const double u = x[k * block_ + 2 * nt_ + j];
-        values[e++] = -0.5 / N_ * lp;
-        values[e++] = -0.5 / N_ * lv + (effort ? obj_factor * 2.0 / N_ * end * w * u : 0.0);
-        if (effort) values[e++] = obj_factor * 2.0 * T / N_ * end * w;
+        emit_lower(H, values, e);
       }
-    }
-    if (!terminal_poses(x)) return false;
-    size_t t = 0;
-    for (size_t r = 0; r < robots_.size(); ++r) {
-      const auto& model = *robots_[r].robot->model;
-      Eigen::MatrixXd& H = pose_hessian_[r];
-      H.setZero();
-      for (const auto& target : robots_[r].targets) {
-        Eigen::Matrix<double, 7, 1> weights = Eigen::Matrix<double, 7, 1>::Zero();
-        for (int i = 0; i < target_size_[t]; ++i) weights[i] = lambda[target_row_[t] + i];
-        add_pose_error_hessian(model, ws_[r], target.frame, target.pose, weights, H);
-        ++t;
-      }
-      for (int b = 0; b < model.nv(); ++b)
-        for (int a = 0; a <= b; ++a) values[e++] = H(b, a);
-    }
-    // Collision rows: one dense block per robot and knot with rows, in the structure's order.
+    // Collision rows: one dense block per robot and knot with rows.
     for (size_t i = 0; i < active_.size();) {
       const int k = active_[i].knot;
-      for (auto& H : knot_hessian_) H.setZero();
+      for (auto& H : block_hessian_) H.setZero();
       if (!set_knot(x, k)) return false;
       for (; i < active_.size() && active_[i].knot == k; ++i) {
         const SelfPair& pair = self_pairs_[static_cast<size_t>(active_[i].pair)];
         const double weight = lambda[collision_row0_ + static_cast<int>(i)];
         if (weight != 0.0)
           dynamics::add_sphere_distance_hessian(model_of(pair), ws_of(pair), pair.a, pair.b, weight,
-                                                knot_hessian_[static_cast<size_t>(pair.robot)]);
+                                                block_hessian_[static_cast<size_t>(pair.robot)]);
       }
-      for (const auto& H : knot_hessian_)
-        for (Eigen::Index b = 0; b < H.rows(); ++b)
-          for (Eigen::Index a = 0; a <= b; ++a) values[e++] = H(b, a);
+      for (const auto& H : block_hessian_) emit_lower(H, values, e);
     }
     return true;
   }
@@ -347,15 +368,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
                          const Number*, Index, const Number*, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     x_solution.assign(x, x + n);
-    solution.t_opt = x[n_ - 1];
-    solution.times = Eigen::VectorXd::LinSpaced(N_ + 1, 0.0, solution.t_opt);
+    solution.phase_durations.resize(P_);
+    for (int p = 0; p < P_; ++p) solution.phase_durations[p] = x[t_index(p)];
+    solution.times.resize(K_ + 1);
+    solution.times[0] = 0.0;
+    for (int k = 0; k < K_; ++k)
+      solution.times[k + 1] = solution.times[k] + x[t_index(k / N_)] / N_;
+    solution.t_opt = solution.times[K_];
     solution.q.clear();
     solution.qd.clear();
     solution.qdd.clear();
     for (size_t r = 0; r < robots_.size(); ++r) {
       const int nv = robots_[r].robot->model->nv();
-      Eigen::MatrixXd q(N_ + 1, nv), qd(N_ + 1, nv), u(N_ + 1, nv);
-      for (int k = 0; k <= N_; ++k)
+      Eigen::MatrixXd q(K_ + 1, nv), qd(K_ + 1, nv), u(K_ + 1, nv);
+      for (int k = 0; k <= K_; ++k)
         for (int j = 0; j < nv; ++j) {
           const int iq = q_index(k, static_cast<int>(r), j);
           q(k, j) = x[iq];
@@ -369,26 +395,38 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
  private:
-  int q_index(int k, int r, int j) const {
-    return k * block_ + offset_[static_cast<size_t>(r)] + j;
-  }
-
-  double effort_sum(const Number* x) const {
-    double sum = 0.0;
-    for (int k = 0; k <= N_; ++k) {
-      const double end = (k == 0 || k == N_) ? 0.5 : 1.0;
-      for (int j = 0; j < nt_; ++j) {
-        const double u = x[k * block_ + 2 * nt_ + j];
-        sum += end * u * u;
-      }
-    }
-    return settings_.effort_weight * sum;
-  }
-
+  struct Target {
+    int robot;
+    const FrameTarget* target;
+    int knot;  ///< where it is met: the end of its phase
+    int row;   ///< first constraint row
+    int size;  ///< 3 (position) or 7 (with orientation and branch)
+  };
   struct SelfPair {
     int robot;
     dynamics::SphereRef a, b;
   };
+
+  int q_index(int k, int r, int j) const {
+    return k * block_ + offset_[static_cast<size_t>(r)] + j;
+  }
+  int u_index(int k, int j) const { return k * block_ + 2 * nt_ + j; }
+  int t_index(int p) const { return (K_ + 1) * block_ + p; }
+  // Quadrature weight of knot k within phase p: 1/2 at the phase's two ends.
+  double end_weight(int k, int p) const { return (k == p * N_ || k == (p + 1) * N_) ? 0.5 : 1.0; }
+  const Eigen::VectorXd& phase_start(size_t r, int p) const {
+    return p == 0 ? robots_[r].q0 : q_goal_[r][static_cast<size_t>(p - 1)];
+  }
+
+  double phase_effort(const Number* x, int p) const {
+    double sum = 0.0;
+    for (int k = p * N_; k <= (p + 1) * N_; ++k) {
+      const Eigen::Map<const Eigen::VectorXd> u(x + u_index(k, 0), nt_);
+      sum += end_weight(k, p) * u.squaredNorm();
+    }
+    return settings_.effort_weight * sum;
+  }
+
   const dynamics::Model& model_of(const SelfPair& p) const {
     return *robots_[static_cast<size_t>(p.robot)].robot->model;
   }
@@ -397,14 +435,22 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return gradient_[static_cast<size_t>(p.robot)];
   }
 
-  // Forward kinematics of every robot at knot k; false on a non-finite iterate.
+  static void emit_lower(const Eigen::MatrixXd& H, Number* values, Index& e) {
+    for (Eigen::Index b = 0; b < H.rows(); ++b)
+      for (Eigen::Index a = 0; a <= b; ++a) values[e++] = H(b, a);
+  }
+
+  // Forward kinematics of robot r at knot k; false on a non-finite iterate.
+  bool set_robot_knot(const Number* x, size_t r, int k) {
+    const Eigen::Map<const Eigen::VectorXd> q(x + q_index(k, static_cast<int>(r), 0),
+                                              robots_[r].robot->model->nq());
+    if (!q.allFinite()) return false;
+    dynamics::forward_kinematics(*robots_[r].robot->model, ws_[r], q);
+    return true;
+  }
   bool set_knot(const Number* x, int k) {
-    for (size_t r = 0; r < robots_.size(); ++r) {
-      const Eigen::Map<const Eigen::VectorXd> q(x + q_index(k, static_cast<int>(r), 0),
-                                                robots_[r].robot->model->nq());
-      if (!q.allFinite()) return false;
-      dynamics::forward_kinematics(*robots_[r].robot->model, ws_[r], q);
-    }
+    for (size_t r = 0; r < robots_.size(); ++r)
+      if (!set_robot_knot(x, r, k)) return false;
     return true;
   }
 
@@ -422,18 +468,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  // Pose errors of every target at the last knot into errors_; false on a non-finite iterate.
-  bool terminal_poses(const Number* x) {
-    errors_.resize(static_cast<size_t>(targets_));
-    size_t t = 0;
-    for (size_t r = 0; r < robots_.size(); ++r) {
-      const auto& model = *robots_[r].robot->model;
-      const Eigen::Map<const Eigen::VectorXd> q(x + q_index(N_, static_cast<int>(r), 0),
-                                                model.nq());
-      if (!q.allFinite()) return false;
-      dynamics::forward_kinematics(model, ws_[r], q);
-      for (const auto& target : robots_[r].targets)
-        pose_error(model, ws_[r], target.frame, target.pose, errors_[t++]);
+  // Pose errors of every target at its knot into errors_; false on a non-finite iterate.
+  bool target_errors(const Number* x) {
+    for (size_t t = 0; t < targets_.size(); ++t) {
+      const auto r = static_cast<size_t>(targets_[t].robot);
+      if (!set_robot_knot(x, r, targets_[t].knot)) return false;
+      pose_error(*robots_[r].robot->model, ws_[r], targets_[t].target->frame,
+                 targets_[t].target->pose, errors_[t]);
     }
     return true;
   }
@@ -443,20 +484,19 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       jac_rows_.push_back(row);
       jac_cols_.push_back(col);
     };
-    for (int k = 0; k < N_; ++k) {
+    for (int k = 0; k < K_; ++k) {
+      const int T = t_index(k / N_);
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
-        for (int col : {a, b, a + nt_, b + nt_, n_ - 1}) add(row, col);
-        for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, n_ - 1}) add(row + nt_, col);
+        for (int col : {a, b, a + nt_, b + nt_, T}) add(row, col);
+        for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, T}) add(row + nt_, col);
       }
     }
-    size_t t = 0;
-    for (size_t r = 0; r < robots_.size(); ++r)
-      for (size_t i = 0; i < robots_[r].targets.size(); ++i, ++t)
-        for (int row = 0; row < target_size_[t]; ++row)
-          for (int j = 0; j < robots_[r].robot->model->nv(); ++j)
-            add(target_row_[t] + row, q_index(N_, static_cast<int>(r), j));
+    for (const auto& t : targets_)
+      for (int row = 0; row < t.size; ++row)
+        for (int j = 0; j < robots_[static_cast<size_t>(t.robot)].robot->model->nv(); ++j)
+          add(t.row + row, q_index(t.knot, t.robot, j));
     for (size_t i = 0; i < active_.size(); ++i) {
       const SelfPair& pair = self_pairs_[static_cast<size_t>(active_[i].pair)];
       for (int j = 0; j < model_of(pair).nv(); ++j)
@@ -464,62 +504,62 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
   }
 
-  // Lower triangle: per knot and joint (t_f, qd), (t_f, u) and, for J2, (u, u); then the dense
-  // terminal-pose block of each robot.
+  // Lower triangle (row >= column), in eval_h's order.
   void build_hessian_structure() {
-    const bool effort = settings_.cost == Cost::kTimeAndEffort;
-    for (int k = 0; k <= N_; ++k)
+    auto add = [this](int row, int col) {
+      hess_rows_.push_back(std::max(row, col));
+      hess_cols_.push_back(std::min(row, col));
+    };
+    auto add_block = [&](size_t r, int k) {
+      for (int b = 0; b < robots_[r].robot->model->nv(); ++b)
+        for (int a = 0; a <= b; ++a)
+          add(q_index(k, static_cast<int>(r), b), q_index(k, static_cast<int>(r), a));
+    };
+    for (int k = 0; k < K_; ++k) {
+      const int T = t_index(k / N_);
       for (int j = 0; j < nt_; ++j) {
-        const int iqd = k * block_ + nt_ + j, iu = iqd + nt_;
-        hess_rows_.push_back(n_ - 1);
-        hess_cols_.push_back(iqd);
-        hess_rows_.push_back(n_ - 1);
-        hess_cols_.push_back(iu);
-        if (effort) {
-          hess_rows_.push_back(iu);
-          hess_cols_.push_back(iu);
-        }
+        const int qda = k * block_ + nt_ + j, qdb = qda + block_;
+        add(T, qda);
+        add(T, qdb);
+        add(T, qda + nt_);
+        add(T, qdb + nt_);
       }
-    for (size_t r = 0; r < robots_.size(); ++r) {
-      const int nv = robots_[r].robot->model->nv();
-      pose_hessian_.push_back(Eigen::MatrixXd::Zero(nv, nv));
-      for (int b = 0; b < nv; ++b)
-        for (int a = 0; a <= b; ++a) {
-          hess_rows_.push_back(q_index(N_, static_cast<int>(r), b));
-          hess_cols_.push_back(q_index(N_, static_cast<int>(r), a));
-        }
     }
+    if (settings_.cost == Cost::kTimeAndEffort)
+      for (int p = 0; p < P_; ++p)
+        for (int k = p * N_; k <= (p + 1) * N_; ++k)
+          for (int j = 0; j < nt_; ++j) {
+            add(t_index(p), u_index(k, j));
+            add(u_index(k, j), u_index(k, j));
+          }
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (int p = 0; p < P_; ++p) add_block(r, (p + 1) * N_);
     for (size_t i = 0; i < active_.size(); ++i) {
       if (i > 0 && active_[i].knot == active_[i - 1].knot) continue;
-      for (size_t r = 0; r < robots_.size(); ++r)
-        for (int b = 0; b < robots_[r].robot->model->nv(); ++b)
-          for (int a = 0; a <= b; ++a) {
-            hess_rows_.push_back(q_index(active_[i].knot, static_cast<int>(r), b));
-            hess_cols_.push_back(q_index(active_[i].knot, static_cast<int>(r), a));
-          }
+      for (size_t r = 0; r < robots_.size(); ++r) add_block(r, active_[i].knot);
     }
   }
 
   const std::vector<OcpRobot>& robots_;
   const OcpSettings& settings_;
-  const std::vector<Eigen::VectorXd>& q_goal_;
-  const int N_;
-  int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, targets_ = 0, pose_rows_ = 0;
-  std::vector<int> target_row_, target_size_;  ///< first row and row count of each target
+  const std::vector<std::vector<Eigen::VectorXd>>& q_goal_;
+  const int N_, P_, K_;
+  int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, pose_rows_ = 0;
   std::vector<int> offset_;
   std::vector<dynamics::Workspace> ws_;
+  std::vector<Target> targets_;
   std::vector<PoseError> errors_;
   std::vector<Index> jac_rows_, jac_cols_;
   std::vector<Index> hess_rows_, hess_cols_;
-  std::vector<Eigen::MatrixXd> pose_hessian_;
   std::vector<SelfPair> self_pairs_;  ///< candidate pairs
   std::vector<CollisionRow> active_;  ///< sorted by knot
   int collision_row0_ = 0;
-  std::vector<Eigen::MatrixXd> knot_hessian_;  ///< per robot, scratch of eval_h
-  std::vector<Eigen::VectorXd> gradient_;      ///< per robot, scratch
+  std::vector<Eigen::MatrixXd> block_hessian_;  ///< per robot, scratch of eval_h
+  std::vector<Eigen::VectorXd> gradient_;       ///< per robot, scratch
 };
 
-std::string describe_start_problem(const OcpRobot& r) {
+// Empty when the robot's start and targets make a problem; otherwise what is wrong, in words.
+std::string describe_start_problem(const OcpRobot& r, int phases) {
   const auto& model = *r.robot->model;
   if (r.q0.size() != model.nq())
     return "robot '" + r.robot->name + "': start has " + std::to_string(r.q0.size()) +
@@ -534,7 +574,11 @@ std::string describe_start_problem(const OcpRobot& r) {
       return s.str();
     }
   }
-  if (r.targets.empty()) return "robot '" + r.robot->name + "': no target";
+  for (int w = 0; w < phases; ++w) {
+    bool has = false;
+    for (const auto& t : r.targets) has |= t.waypoint == w;
+    if (!has) return "robot '" + r.robot->name + "': no target at waypoint " + std::to_string(w);
+  }
   return "";
 }
 
@@ -542,30 +586,52 @@ std::string describe_start_problem(const OcpRobot& r) {
 
 OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& settings) {
   OcpSolution failed;
+  failed.status = OcpStatus::kInvalidStart;
   if (robots.empty() || settings.intervals < 2) {
-    failed.status = OcpStatus::kInvalidStart;
     failed.message = robots.empty() ? "no robot" : "intervals must be >= 2";
     return failed;
   }
-  std::vector<Eigen::VectorXd> q_goal;
-  for (const auto& r : robots) {
-    const std::string problem = describe_start_problem(r);
+  int phases = 0;
+  for (const auto& r : robots)
+    for (const auto& t : r.targets) {
+      if (t.waypoint < 0) {
+        failed.message = "robot '" + r.robot->name + "': negative waypoint index";
+        return failed;
+      }
+      phases = std::max(phases, t.waypoint + 1);
+    }
+  if (phases == 0) {
+    failed.message = "no target";
+    return failed;
+  }
+  std::vector<std::vector<Eigen::VectorXd>> q_goal(robots.size());
+  for (size_t i = 0; i < robots.size(); ++i) {
+    const auto& r = robots[i];
+    const std::string problem = describe_start_problem(r, phases);
     if (!problem.empty()) {
-      failed.status = OcpStatus::kInvalidStart;
       failed.message = problem;
       return failed;
     }
+    // Each waypoint's configuration from the previous one, so the guess moves the least.
     dynamics::Workspace ws(*r.robot->model);
-    const IkResult ik = solve_ik(*r.robot->model, ws, r.targets, r.q0);
-    if (!ik.converged) {
-      std::ostringstream s;
-      s << "robot '" << r.robot->name << "': target out of reach (closest pose found is "
-        << ik.position_error << " m and " << ik.orientation_error << " rad away)";
-      failed.status = OcpStatus::kUnreachable;
-      failed.message = s.str();
-      return failed;
+    Eigen::VectorXd seed = r.q0;
+    for (int w = 0; w < phases; ++w) {
+      std::vector<FrameTarget> at_w;
+      for (const auto& t : r.targets)
+        if (t.waypoint == w) at_w.push_back(t);
+      const IkResult ik = solve_ik(*r.robot->model, ws, at_w, seed);
+      if (!ik.converged) {
+        std::ostringstream s;
+        s << "robot '" << r.robot->name << "': waypoint " << w
+          << " is out of reach (closest pose found is " << ik.position_error << " m and "
+          << ik.orientation_error << " rad away)";
+        failed.status = OcpStatus::kUnreachable;
+        failed.message = s.str();
+        return failed;
+      }
+      q_goal[i].push_back(ik.q);
+      seed = ik.q;
     }
-    q_goal.push_back(ik.q);
   }
 
   Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = new IntTrapezoidalNlp(robots, settings, q_goal);
@@ -577,6 +643,7 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
   app->Options()->SetStringValue("hessian_approximation",
                                  settings.exact_hessian ? "exact" : "limited-memory");
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    failed.status = OcpStatus::kSolverFailed;
     failed.message = "Ipopt could not be initialised";
     return failed;
   }

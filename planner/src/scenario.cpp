@@ -97,7 +97,7 @@ Scenario load_scenario(const std::string& file) {
   if (robots.size() == 0) robots.fail("at least one robot is needed");
   for (size_t i = 0; i < robots.size(); ++i) {
     const YamlField r = robots.at(i);
-    r.allow_keys({"description", "start", "targets"});
+    r.allow_keys({"description", "start", "waypoints"});
     const YamlField description = r["description"];
     try {
       scenario.robots.push_back(std::make_unique<description::RobotDescription>(
@@ -109,10 +109,17 @@ Scenario load_scenario(const std::string& file) {
     OcpRobot entry;
     entry.robot = &robot;
     entry.q0 = load_start(r["start"], robot);
-    const YamlField targets = r["targets"];
-    if (targets.size() == 0) targets.fail("at least one target is needed");
-    for (size_t t = 0; t < targets.size(); ++t)
-      entry.targets.push_back(load_target(targets.at(t), robot));
+    // Waypoints in order, each the poses of one or more of the robot's TCPs.
+    const YamlField waypoints = r["waypoints"];
+    if (waypoints.size() == 0) waypoints.fail("at least one waypoint is needed");
+    for (size_t w = 0; w < waypoints.size(); ++w) {
+      const YamlField poses = waypoints.at(w);
+      if (poses.size() == 0) poses.fail("a waypoint needs at least one TCP pose");
+      for (size_t t = 0; t < poses.size(); ++t) {
+        entry.targets.push_back(load_target(poses.at(t), robot));
+        entry.targets.back().waypoint = static_cast<int>(w);
+      }
+    }
     scenario.problem.push_back(std::move(entry));
   }
   if (scenario.robots.size() > 1)

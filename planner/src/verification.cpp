@@ -38,13 +38,13 @@ std::string at_time(const std::string& what, double t) {
 }
 }  // namespace
 
-Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
-                    const OcpSolution& solution, int resample) {
+Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solution,
+                    int resample) {
   Verification v;
   v.max_bound_violation = -std::numeric_limits<double>::infinity();
   v.min_collision_distance = std::numeric_limits<double>::infinity();
   v.max_payload = std::numeric_limits<double>::infinity();
-  const int samples = settings.intervals * resample;
+  const int samples = static_cast<int>(solution.times.size() - 1) * resample;
   v.samples = samples + 1;
   for (size_t r = 0; r < robots.size(); ++r) {
     const auto& robot = *robots[r].robot;
@@ -112,8 +112,12 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& sett
           }
       }
     }
-    dynamics::forward_kinematics(model, ws, solution.q[r].bottomRows<1>().transpose());
+    // Each target at the knot that ends its phase.
+    const auto phases = std::max<Eigen::Index>(1, solution.phase_durations.size());
+    const Eigen::Index per_phase = (solution.times.size() - 1) / phases;
     for (const auto& target : robots[r].targets) {
+      dynamics::forward_kinematics(
+          model, ws, solution.q[r].row((target.waypoint + 1) * per_phase).transpose());
       const dynamics::SE3 T = dynamics::frame_placement(model, ws, target.frame);
       v.terminal_position_error = std::max(v.terminal_position_error, (T.p - target.pose.p).norm());
       if (target.orientation)

@@ -8,3 +8,7 @@ add_test(NAME planner.cli_solve_point_to_point
     --csv ${CMAKE_CURRENT_BINARY_DIR}/point_to_point.csv)
 set_tests_properties(planner.cli_solve_point_to_point PROPERTIES
   PASS_REGULAR_EXPRESSION "solved.*verification at 401 samples.*trajectory written")
+add_test(NAME planner.cli_solve_waypoints
+  COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_waypoints.yaml)
+set_tests_properties(planner.cli_solve_waypoints PROPERTIES
+  PASS_REGULAR_EXPRESSION "solved.*verification at 601 samples")

@@ -41,6 +41,34 @@ TEST(Ocp, BangBangRestToRest) {
   }
 }
 
+// Waypoints are passed in turn, each phase with its own free duration: through x = 1 on the way
+// to x = 2 the slider keeps its speed (one bang-bang over 2 m), while going to x = 1 and back to
+// x = 0.5 it must stop at the turn (two bang-bangs, over 1 m and 0.5 m).
+TEST(Ocp, WaypointsArePassedInTurn) {
+  const auto robot = test::slider(2.0);
+  auto solve = [&](double first, double second) {
+    dynamics::SE3 a, b;
+    a.p = {first, 0.0, 0.0};
+    b.p = {second, 0.0, 0.0};
+    OcpSettings settings;
+    settings.cost = Cost::kTime;
+    settings.tolerance = 1e-10;
+    settings.intervals = 100;
+    const int tcp = robot.tcp_frames[0];
+    const OcpSolution s = solve_ocp(
+        {{&robot, Eigen::VectorXd::Zero(1), {{tcp, a, false, 0}, {tcp, b, false, 1}}}}, settings);
+    EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
+    EXPECT_EQ(s.phase_durations.size(), 2);
+    EXPECT_EQ(s.times.size(), 2 * settings.intervals + 1);
+    EXPECT_NEAR(s.q[0](settings.intervals, 0), first, 1e-8);
+    EXPECT_NEAR(s.q[0](2 * settings.intervals, 0), second, 1e-8);
+    return s.t_opt;
+  };
+  // Trapezoidal error t_f / N^2 per phase (see BangBangRestToRest): 1e-3 covers it.
+  EXPECT_NEAR(solve(1.0, 2.0), 2.0 * std::sqrt(2.0 / 2.0), 1e-3);
+  EXPECT_NEAR(solve(1.0, 0.5), 2.0 * std::sqrt(1.0 / 2.0) + 2.0 * std::sqrt(0.5 / 2.0), 1e-3);
+}
+
 // A cart moving in the plane must pass a pillar that stands on the straight line to its goal.
 TEST(Ocp, SelfCollisionSpheresAreAvoided) {
   const auto robot = test::planar_cart_and_pillar();

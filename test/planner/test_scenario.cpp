@@ -57,11 +57,11 @@ TEST(Scenario, Errors) {
                "field 'ocp.intervals': value 1 out of range");
   expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },
                "field 'ocp.transcription'");
-  expect_error([](YAML::Node& d) { d["robots"][0]["targets"][0]["frame"] = "base_link"; },
-               "field 'robots[0].targets[0].frame': 'base_link' is not a TCP frame");
+  expect_error([](YAML::Node& d) { d["robots"][0]["waypoints"][0][0]["frame"] = "base_link"; },
+               "field 'robots[0].waypoints[0][0].frame': 'base_link' is not a TCP frame");
   expect_error(
       [](YAML::Node& d) {
-        d["robots"][0]["targets"][0]["orientation"] = std::vector<double>{1, 1, 0, 0};
+        d["robots"][0]["waypoints"][0][0]["orientation"] = std::vector<double>{1, 1, 0, 0};
       },
       "must have unit norm");
   expect_error(
@@ -78,8 +78,8 @@ TEST(Scenario, Errors) {
                "field 'robots[0].start': expected 'home' or a map");
   expect_error([](YAML::Node& d) { d["robots"][0]["description"] = "/nonexistent.yaml"; },
                "field 'robots[0].description'");
-  expect_error([](YAML::Node& d) { d["robots"][0].remove("targets"); },
-               "missing required key 'targets'");
+  expect_error([](YAML::Node& d) { d["robots"][0].remove("waypoints"); },
+               "missing required key 'waypoints'");
 }
 
 }  // namespace

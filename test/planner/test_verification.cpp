@@ -34,7 +34,7 @@ TEST(Verification, RobotAReach) {
     EXPECT_LT((qd - s.qd[0].row(k).transpose()).norm(), 1e-8);
     EXPECT_LT((qdd - s.qdd[0].row(k).transpose()).norm(), 1e-12);
   }
-  const Verification v = verify(problem, settings, s);
+  const Verification v = verify(problem, s);
   EXPECT_EQ(v.samples, 10 * settings.intervals + 1);
   EXPECT_LT(v.max_bound_violation, 1e-3) << v.bound_where;
   EXPECT_GT(v.min_collision_distance, 0.0) << v.collision_where;
@@ -88,7 +88,7 @@ TEST(Verification, FindsCollisionsBetweenKnots) {
   s.q = {(Eigen::Matrix2d() << 0.0, 0.0, 2.0, 0.0).finished()};
   s.qd = {Eigen::Matrix2d::Zero()};
   s.qdd = {Eigen::Matrix2d::Zero()};
-  const Verification v = verify(problem, settings, s);
+  const Verification v = verify(problem, s);
   // Closest at t = 1 s, the cart at (1, 0): 0.05 m from the pillar's centre, radii 0.5.
   EXPECT_NEAR(v.min_collision_distance, 0.05 - 0.5, 1e-12) << v.collision_where;
   EXPECT_NE(v.collision_where.find("pillar/cart at t = 1 s"), std::string::npos)

@@ -15,6 +15,7 @@ struct FrameTarget {
   int frame = -1;
   dynamics::SE3 pose;
   bool orientation = true;  ///< false: only the position is prescribed
+  int waypoint = 0;         ///< in an OCP: reached at the end of phase `waypoint` (0 = first)
 };
 
 struct IkOptions {

@@ -18,15 +18,18 @@ enum class Cost {
   kTimeAndEffort,  ///< J2 = t_f + integral of u^T Q u, Q = effort_weight * I
 };
 
-/// One robot of the problem: where it starts (at rest) and where its TCPs must end.
+/// One robot of the problem: where it starts (at rest) and the TCP poses it must pass through.
+/// Targets with waypoint w are met at the end of phase w; the phases are free-time segments
+/// joined continuously, and the robot is at rest at the end of the last one. Every robot needs
+/// targets at every waypoint 0..P-1.
 struct OcpRobot {
   const description::RobotDescription* robot = nullptr;
   Eigen::VectorXd q0;                ///< start positions, size nq, within limits
-  std::vector<FrameTarget> targets;  ///< terminal TCP poses
+  std::vector<FrameTarget> targets;  ///< TCP poses, by waypoint
 };
 
 struct OcpSettings {
-  int intervals = 40;  ///< N: knots are N + 1
+  int intervals = 40;  ///< N per phase: P phases have P N + 1 knots
   Cost cost = Cost::kTimeAndEffort;
   double effort_weight = 1e-8;  ///< Q = effort_weight * I (the paper's INT value)
   double tolerance = 1e-6;      ///< Ipopt tol
@@ -50,15 +53,16 @@ enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
 
 struct OcpSolution {
   OcpStatus status = OcpStatus::kSolverFailed;
-  std::string message;       ///< why, in words, when not solved
-  int ipopt_status = 0;      ///< Ipopt's ApplicationReturnStatus
-  int iterations = 0;        ///< Ipopt iterations, summed over the screening rounds
-  int collision_rows = 0;    ///< collision constraints in the last round
-  int screening_rounds = 0;  ///< solves run
-  double solve_time = 0.0;   ///< s, wall clock of Ipopt
-  double t_opt = 0.0;        ///< s
-  Eigen::VectorXd times;     ///< knot times from 0 to t_opt, size N + 1
-  /// Per robot, (N + 1) x nq: positions, velocities, accelerations at the knots.
+  std::string message;              ///< why, in words, when not solved
+  int ipopt_status = 0;             ///< Ipopt's ApplicationReturnStatus
+  int iterations = 0;               ///< Ipopt iterations, summed over the screening rounds
+  int collision_rows = 0;           ///< collision constraints in the last round
+  int screening_rounds = 0;         ///< solves run
+  double solve_time = 0.0;          ///< s, wall clock of Ipopt
+  double t_opt = 0.0;               ///< s, the sum of the phase durations
+  Eigen::VectorXd phase_durations;  ///< s, one per waypoint
+  Eigen::VectorXd times;            ///< knot times from 0 to t_opt, size P N + 1
+  /// Per robot, (P N + 1) x nq: positions, velocities, accelerations at the knots.
   std::vector<Eigen::MatrixXd> q, qd, qdd;
 };
 

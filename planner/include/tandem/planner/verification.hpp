@@ -25,14 +25,15 @@ struct Verification {
   /// Length of every TCP's path (robots in order, each robot's TCPs in order), m: how much the
   /// motion detours (J1 against J2).
   std::vector<double> tcp_path_lengths;
-  double terminal_position_error = 0.0;     ///< worst over the targets, m
-  double terminal_orientation_error = 0.0;  ///< worst over the targets, rad
-  int samples = 0;                          ///< time samples checked
+  /// Worst over the targets, each at the knot that ends its phase: m and rad.
+  double terminal_position_error = 0.0;
+  double terminal_orientation_error = 0.0;
+  int samples = 0;  ///< time samples checked
 };
 
-/// Verifies `solution` of the problem (robots, settings) at `resample` points per interval.
-Verification verify(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
-                    const OcpSolution& solution, int resample = 10);
+/// Verifies `solution` of the problem `robots` at `resample` points per interval.
+Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solution,
+                    int resample = 10);
 
 /// The transcription's interpolant at time t (s, within [0, t_opt]): positions, velocities and
 /// accelerations of robot r. Accelerations are linear between knots, velocities their
