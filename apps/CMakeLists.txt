@@ -4,7 +4,8 @@ add_executable(tandem
   tandem/model_command.cpp
   tandem/eval_command.cpp
   tandem/demo_command.cpp
-  tandem/solve_command.cpp)
+  tandem/solve_command.cpp
+  tandem/bench_command.cpp)
 target_link_libraries(tandem PRIVATE tandem::planner tandem::description tandem::dynamics
                                      tandem::warnings)
 target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -13,6 +13,8 @@ commands:
   solve SCENARIO.yaml [--csv FILE]
                              solve a scenario's OCP, print t_opt, iterations, solve time and the
                              verification at 10x the grid; --csv writes the trajectory
+  bench table1               the paper's Table I for robot A: solve time, iterations, t_opt
+                             over 10 seeded random reachable targets (rows implemented so far)
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,
@@ -33,6 +35,7 @@ int main(int argc, char** argv) {
     if (command == "model") return tandem::cli::model_command(args);
     if (command == "eval") return tandem::cli::eval_command(args);
     if (command == "solve") return tandem::cli::solve_command(args);
+    if (command == "bench") return tandem::cli::bench_command(args);
     std::cerr << "tandem: unknown command '" << command << "'\n" << kUsage;
     return 2;
   } catch (const tandem::Error& e) {

@@ -1,0 +1,85 @@
+#include <cstdio>
+#include <iostream>
+#include <random>
+
+#include "commands.hpp"
+#include "tandem/description/robot.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/planner/ocp.hpp"
+#include "tandem/planner/verification.hpp"
+
+namespace tandem::cli {
+namespace {
+
+// Table I of the paper for robot A: 10 seeded random reachable TCP poses (forward kinematics of
+// random configurations near home), each solved from home, per configuration of the OCP.
+int table1(const std::string& config) {
+  const auto robot = description::load_robot_description(config + "/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  const int tcp = robot.tcp_frames[0];
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  std::vector<dynamics::SE3> goals;
+  while (goals.size() < 10) {
+    Eigen::VectorXd q = *robot.home;
+    for (int j = 0; j < model.nq(); ++j) q[j] += u(rng);
+    q = q.cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
+    dynamics::forward_kinematics(model, ws, q);
+    goals.push_back(dynamics::frame_placement(model, ws, tcp));
+  }
+  struct Row {
+    const char* name;
+    planner::Cost cost;
+    double weight;
+  };
+  const Row rows[] = {{"DC+INT+J1", planner::Cost::kTime, 0.0},
+                      {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8}};
+  std::printf(
+      "Table I, robot A: 10 seeded random reachable targets from home; N = 40, "
+      "trapezoidal collocation, Ipopt (MUMPS, exact Hessian, tol 1e-6)\n");
+  std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s\n", "problem", "t_comp ex", "t_comp mean",
+              "n_it ex", "n_it mean", "t_opt", "TCP path", "solved");
+  for (const Row& row : rows) {
+    planner::OcpSettings settings;
+    settings.cost = row.cost;
+    settings.effort_weight = row.weight;
+    double time_sum = 0.0, iter_sum = 0.0, topt_sum = 0.0, path_sum = 0.0;
+    double time_ex = 0.0;
+    int iter_ex = 0, solved = 0;
+    for (size_t g = 0; g < goals.size(); ++g) {
+      const std::vector<planner::OcpRobot> problem = {{&robot, *robot.home, {{tcp, goals[g]}}}};
+      const planner::OcpSolution s = planner::solve_ocp(problem, settings);
+      if (g == 0) {
+        time_ex = s.solve_time;
+        iter_ex = s.iterations;
+      }
+      if (s.status != planner::OcpStatus::kSolved) continue;
+      ++solved;
+      time_sum += s.solve_time;
+      iter_sum += s.iterations;
+      topt_sum += s.t_opt;
+      path_sum += planner::verify(problem, s).tcp_path_lengths[0];
+    }
+    const double n = std::max(solved, 1);
+    std::printf("%-10s %8.1f ms %8.1f ms %8d %8.1f %7.3f s %8.3f m %6d/%zu\n", row.name,
+                1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
+                path_sum / n, solved, goals.size());
+  }
+  std::printf(
+      "not yet measured: SA (multiple shooting) and the FD model rows, the cooperative "
+      "scenario\n");
+  return 0;
+}
+
+}  // namespace
+
+int bench_command(const Args& args) {
+  if (args.size() != 1 || args[0] != "table1") {
+    std::cerr << "usage: tandem bench table1\n";
+    return 2;
+  }
+  return table1(TANDEM_CONFIG_DIR);
+}
+
+}  // namespace tandem::cli
