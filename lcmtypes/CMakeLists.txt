@@ -82,24 +82,25 @@ foreach(_name IN LISTS _structs)
   list(APPEND _types "::${TANDEM_LCM_PACKAGE}::${_name}")
 endforeach()
 list(JOIN _types ",\n    " _types)
-string(APPEND _all "\nnamespace tandem::lcmtypes {\n\n// AllMessages<std::tuple> is std::tuple<every message type>.\n")
+string(APPEND _all "\nnamespace tandem::messaging {\n\n// AllMessages<std::tuple> is std::tuple<every message type>.\n")
 string(APPEND _all "template <template <class...> class List>\nusing AllMessages = List<\n    ${_types}>;\n\n")
-string(APPEND _all "}  // namespace tandem::lcmtypes\n")
+string(APPEND _all "}  // namespace tandem::messaging\n")
 file(CONFIGURE OUTPUT ${_py_dir}/${TANDEM_LCM_PACKAGE}/__init__.py CONTENT "${_init}")
 file(CONFIGURE OUTPUT ${_reflect_dir}/tandem/lcmtypes/all.hpp CONTENT "${_all}")
 
 # Owns the commands, so that no two targets run them at once.
 add_custom_target(tandem_lcmtypes_generate DEPENDS ${_outputs})
 
-add_library(tandem_lcmtypes src/checked.cpp)
+# The generated types only: headers and their field lists. Checked decoding of them is
+# tandem::messaging (messaging/).
+add_library(tandem_lcmtypes INTERFACE)
 add_library(tandem::lcmtypes ALIAS tandem_lcmtypes)
 add_dependencies(tandem_lcmtypes tandem_lcmtypes_generate)
-target_include_directories(tandem_lcmtypes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                                  ${_reflect_dir})
+target_include_directories(tandem_lcmtypes INTERFACE ${_reflect_dir})
 # lcm-gen's headers warn under -Wpedantic (void* compared with a function pointer).
-target_include_directories(tandem_lcmtypes SYSTEM PUBLIC ${_cpp_dir})
-target_link_libraries(tandem_lcmtypes PUBLIC PkgConfig::LCM PRIVATE tandem::warnings)
-target_compile_features(tandem_lcmtypes PUBLIC cxx_std_20)
+target_include_directories(tandem_lcmtypes SYSTEM INTERFACE ${_cpp_dir})
+target_link_libraries(tandem_lcmtypes INTERFACE PkgConfig::LCM)
+target_compile_features(tandem_lcmtypes INTERFACE cxx_std_20)
 
 # For tests and tools: put this on PYTHONPATH to `import tandem`.
 set(TANDEM_LCM_PYTHON_DIR ${_py_dir} CACHE INTERNAL "Generated Python LCM types (package tandem)")

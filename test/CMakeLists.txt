@@ -11,7 +11,7 @@ endfunction()
 include(GoogleTest)
 
 add_subdirectory(common)
-add_subdirectory(lcmtypes)
+add_subdirectory(messaging)
 add_subdirectory(net)
 add_subdirectory(dynamics)
 add_subdirectory(description)

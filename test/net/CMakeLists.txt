@@ -3,7 +3,7 @@
 set(_netns_run ${PROJECT_SOURCE_DIR}/tools/netns-run)
 
 add_executable(tandem_net_udpm_test lcm_udpm_test.cpp)
-target_link_libraries(tandem_net_udpm_test PRIVATE GTest::gtest_main tandem::lcmtypes
+target_link_libraries(tandem_net_udpm_test PRIVATE GTest::gtest_main tandem::messaging
                                                    tandem::warnings)
 add_test(NAME net.lcm_udpm_in_private_namespace
          COMMAND ${_netns_run} $<TARGET_FILE:tandem_net_udpm_test>)

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include <tandem/lcmtypes/checked_subscriber.hpp>
+#include <tandem/messaging/checked_subscriber.hpp>
 
 namespace {
 
@@ -61,7 +61,7 @@ TEST(LcmUdpm, RoundTripInPrivateNamespace) {
   lcm::LCM lcm(url);
   ASSERT_TRUE(lcm.good()) << url;
   Inbox inbox;
-  tandem::lcmtypes::CheckedSubscriber<tandem::robot_state_t> subscriber(
+  tandem::messaging::CheckedSubscriber<tandem::robot_state_t> subscriber(
       lcm, "TANDEM_NET_TEST",
       [&](const tandem::robot_state_t& msg, const std::string&) { inbox.states.push_back(msg); },
       [&](const std::string& error, const std::string&) { inbox.error = error; });
@@ -74,7 +74,7 @@ TEST(LcmUdpm, RoundTripInPrivateNamespace) {
   sent.q = {1.0, -2.0, 0.5};
   sent.qd = {0.1, 0.2, 0.3};
   sent.tau = {-1.0, 0.0, 1.0};
-  const std::vector<std::uint8_t> bytes = tandem::lcmtypes::encode_to_vector(sent);
+  const std::vector<std::uint8_t> bytes = tandem::messaging::encode_to_vector(sent);
 
   // Multicast may need a moment after joining the group: publish again until it arrives.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);

@@ -28,9 +28,9 @@
 #include <vector>
 
 #include <tandem/lcmtypes/all.hpp>
-#include <tandem/lcmtypes/reflect.hpp>
+#include <tandem/messaging/reflect.hpp>
 
-namespace tandem::lcmtypes {
+namespace tandem::messaging {
 
 // The largest message decode_checked() accepts and encode_to_vector() produces by default. It
 // bounds what a hostile message can make a receiver allocate: every array must fit in the bytes
@@ -377,4 +377,4 @@ std::uint64_t reflected_fingerprint() {
   return (hash << 1) + (hash >> 63);
 }
 
-}  // namespace tandem::lcmtypes
+}  // namespace tandem::messaging

@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include <tandem/lcmtypes/checked_subscriber.hpp>
+#include <tandem/messaging/checked_subscriber.hpp>
 
-namespace tandem::lcmtypes {
+namespace tandem::messaging {
 namespace {
 
 struct Inbox {
@@ -60,4 +60,4 @@ TEST(Memq, RoundTrip) {
 }
 
 }  // namespace
-}  // namespace tandem::lcmtypes
+}  // namespace tandem::messaging

@@ -10,12 +10,12 @@
 
 #include <gtest/gtest.h>
 
-#include <tandem/lcmtypes/checked.hpp>
+#include <tandem/messaging/checked.hpp>
 
 #include "allocation_probe.hpp"
 #include "message_testing.hpp"
 
-namespace tandem::lcmtypes {
+namespace tandem::messaging {
 namespace {
 
 using testing::count_fields;
@@ -349,4 +349,4 @@ TEST(CheckedDecode, RandomCorruptionIsRejectedOrRoundTrips) {
 }
 
 }  // namespace
-}  // namespace tandem::lcmtypes
+}  // namespace tandem::messaging

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string_view>
 
-namespace tandem::lcmtypes {
+namespace tandem::messaging {
 
 // One dimension of an array field: a constant (count empty) or the value of an earlier field.
 struct Dim {
@@ -27,4 +27,4 @@ concept Message = requires {
   T::getHash();
 };
 
-}  // namespace tandem::lcmtypes
+}  // namespace tandem::messaging

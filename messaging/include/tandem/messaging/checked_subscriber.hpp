@@ -6,9 +6,9 @@
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 
-#include "tandem/lcmtypes/checked.hpp"
+#include "tandem/messaging/checked.hpp"
 
-namespace tandem::lcmtypes {
+namespace tandem::messaging {
 
 template <Message T>
 class CheckedSubscriber {
@@ -44,4 +44,4 @@ class CheckedSubscriber {
   lcm::Subscription* subscription_ = nullptr;
 };
 
-}  // namespace tandem::lcmtypes
+}  // namespace tandem::messaging

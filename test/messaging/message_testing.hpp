@@ -14,9 +14,9 @@
 #include <type_traits>
 #include <vector>
 
-#include <tandem/lcmtypes/checked.hpp>
+#include <tandem/messaging/checked.hpp>
 
-namespace tandem::lcmtypes::testing {
+namespace tandem::messaging::testing {
 
 using detail::IsVector;
 
@@ -166,4 +166,4 @@ std::vector<std::string> flatten(const T& msg) {
   return out;
 }
 
-}  // namespace tandem::lcmtypes::testing
+}  // namespace tandem::messaging::testing

@@ -1,10 +1,10 @@
-#include <tandem/lcmtypes/checked.hpp>
+#include <tandem/messaging/checked.hpp>
 
 #include <cinttypes>
 #include <cstdio>
 #include <limits>
 
-namespace tandem::lcmtypes::detail {
+namespace tandem::messaging::detail {
 
 namespace {
 
@@ -174,4 +174,4 @@ bool Wire::check_dims(std::string_view field, const Dim* dims, const std::int64_
   return true;
 }
 
-}  // namespace tandem::lcmtypes::detail
+}  // namespace tandem::messaging::detail

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <tandem/lcmtypes/checked.hpp>
+#include <tandem/messaging/checked.hpp>
 
 namespace {
 
@@ -129,8 +129,8 @@ heartbeat_t heartbeat() {
 
 template <class T>
 void write(const std::filesystem::path& dir, const T& msg) {
-  const std::vector<std::uint8_t> bytes = tandem::lcmtypes::encode_to_vector(msg);
-  const auto name = std::string(tandem::lcmtypes::Reflect<T>::name);
+  const std::vector<std::uint8_t> bytes = tandem::messaging::encode_to_vector(msg);
+  const auto name = std::string(tandem::messaging::Reflect<T>::name);
   std::ofstream out(dir / (name.substr(name.rfind('.') + 1) + ".bin"), std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes.data()),
             static_cast<std::streamsize>(bytes.size()));
