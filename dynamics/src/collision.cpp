@@ -72,4 +72,27 @@ double sphere_distance(const Model& model_a, Workspace& ws_a, const SphereRef& a
   return norm - a.sphere().radius - b.sphere().radius;
 }
 
+void add_sphere_distance_hessian(const Model& model_a, Workspace& ws_a, const SphereRef& a,
+                                 const Model& model_b, Workspace& ws_b, const SphereRef& b,
+                                 double weight, Eigen::Ref<Eigen::MatrixXd> H_aa,
+                                 Eigen::Ref<Eigen::MatrixXd> H_bb,
+                                 Eigen::Ref<Eigen::MatrixXd> H_ba) {
+  check_size("add_sphere_distance_hessian", "H_ba.rows", H_ba.rows(), model_b.nv());
+  check_size("add_sphere_distance_hessian", "H_ba.cols", H_ba.cols(), model_a.nv());
+  double norm = 0.0;
+  const Eigen::Vector3d n =
+      direction(sphere_center(model_a, ws_a, a), sphere_center(model_b, ws_b, b), norm);
+  point_jacobian(model_a, ws_a, a.group->frame, a.sphere().center, ws_a.Jp_a);
+  point_jacobian(model_b, ws_b, b.group->frame, b.sphere().center, ws_b.Jp_a);
+  // As for one robot, with J = [Jp_a, -Jp_b] over the stacked (q_a, q_b).
+  if (norm > 1e-12) {
+    const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) * (weight / norm);
+    H_aa.noalias() += ws_a.Jp_a.transpose() * P * ws_a.Jp_a;
+    H_bb.noalias() += ws_b.Jp_a.transpose() * P * ws_b.Jp_a;
+    H_ba.noalias() -= ws_b.Jp_a.transpose() * P * ws_a.Jp_a;
+  }
+  add_point_hessian(model_a, ws_a, a.group->frame, a.sphere().center, weight * n, H_aa);
+  add_point_hessian(model_b, ws_b, b.group->frame, b.sphere().center, -weight * n, H_bb);
+}
+
 }  // namespace tandem::dynamics

@@ -90,6 +90,34 @@ TEST(Collision, InterRobotGradients) {
     m[j] -= h;
     EXPECT_NEAR(gb[j], (distance(qa, p) - distance(qa, m)) / (2 * h), 1e-7);
   }
+  // Second derivatives: the blocks against finite differences of both gradients.
+  const int na = ma->nv(), nb = mb->nv();
+  Eigen::MatrixXd Haa = Eigen::MatrixXd::Zero(na, na), Hbb = Eigen::MatrixXd::Zero(nb, nb),
+                  Hba = Eigen::MatrixXd::Zero(nb, na);
+  forward_kinematics(*ma, wa, qa);
+  forward_kinematics(*mb, wb, qb);
+  add_sphere_distance_hessian(*ma, wa, pa.a(), *mb, wb, pb.a(), 1.5, Haa, Hbb, Hba);
+  auto gradients = [&](const Eigen::VectorXd& xa, const Eigen::VectorXd& xb) {
+    distance(xa, xb);
+    Eigen::VectorXd both(na + nb);
+    both << ta, tb;
+    return both;
+  };
+  Eigen::MatrixXd fd(na + nb, na + nb);
+  for (int j = 0; j < na + nb; ++j) {
+    Eigen::VectorXd ap = qa, am = qa, bp = qb, bm = qb;
+    if (j < na) {
+      ap[j] += h;
+      am[j] -= h;
+    } else {
+      bp[j - na] += h;
+      bm[j - na] -= h;
+    }
+    fd.col(j) = 1.5 * (gradients(ap, bp) - gradients(am, bm)) / (2 * h);
+  }
+  EXPECT_LT((Haa - fd.topLeftCorner(na, na)).norm(), 1e-5 * (1 + Haa.norm()));
+  EXPECT_LT((Hbb - fd.bottomRightCorner(nb, nb)).norm(), 1e-5 * (1 + Hbb.norm()));
+  EXPECT_LT((Hba - fd.bottomLeftCorner(nb, na)).norm(), 1e-5 * (1 + Hba.norm()));
 }
 
 }  // namespace

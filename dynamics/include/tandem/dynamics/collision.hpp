@@ -57,6 +57,14 @@ double sphere_distance(const Model& model_a, Workspace& ws_a, const SphereRef& a
                        Eigen::Ref<Eigen::VectorXd> gradient_a,
                        Eigen::Ref<Eigen::VectorXd> gradient_b);
 
+/// Adds weight * the second derivatives of the inter-robot distance above: H_aa (nv_a x nv_a),
+/// H_bb (nv_b x nv_b) and the coupling H_ba = d^2 / dq_b dq_a (nv_b x nv_a).
+void add_sphere_distance_hessian(const Model& model_a, Workspace& ws_a, const SphereRef& a,
+                                 const Model& model_b, Workspace& ws_b, const SphereRef& b,
+                                 double weight, Eigen::Ref<Eigen::MatrixXd> H_aa,
+                                 Eigen::Ref<Eigen::MatrixXd> H_bb,
+                                 Eigen::Ref<Eigen::MatrixXd> H_ba);
+
 /// True when two frames sit on the same body or on bodies joined by one joint: their spheres
 /// touch by construction, so such pairs are never checked.
 bool same_or_adjacent_bodies(const Model& model, int frame_a, int frame_b);
