@@ -24,8 +24,8 @@ using Ipopt::Number;
 // (robot r at offset_[r]), so every defect row touches one joint; interval k lasts T_(k / N) / N.
 // Constraints: trapezoidal defects (2 nt per interval), then per target its position (3 rows)
 // and, when prescribed, quaternion vector (3) and branch inequality (1) at the knot ending its
-// phase, then the self-collision sphere pairs (11) of the active set: (knot, pair) rows, knots
-// 1..K (knot 0 is the fixed start). solve_ocp screens the pairs: only those close along the
+// phase, then the sphere pairs (11), self and inter-robot, of the active set: (knot, pair) rows,
+// knots 1..K (knot 0 is the fixed start). solve_ocp screens the pairs: only those close along the
 // current trajectory enter, and pairs found close after a solve are added before solving again.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
@@ -60,9 +60,18 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           const auto& B = collision.self_groups[static_cast<size_t>(gb)];
           for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
             for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
-              self_pairs_.push_back({static_cast<int>(r), {&A, sa}, {&B, sb}});
+              pairs_.push_back({static_cast<int>(r), static_cast<int>(r), {&A, sa}, {&B, sb}});
         }
       }
+    if (settings_.inter_robot_collision)
+      for (size_t ra = 0; ra < robots_.size(); ++ra)
+        for (size_t rb = ra + 1; rb < robots_.size(); ++rb)
+          for (const auto& A : robots_[ra].robot->collision.inter_robot_groups)
+            for (const auto& B : robots_[rb].robot->collision.inter_robot_groups)
+              for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
+                for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
+                  pairs_.push_back(
+                      {static_cast<int>(ra), static_cast<int>(rb), {&A, sa}, {&B, sb}});
     collision_row0_ = K_ * 2 * nt_ + pose_rows_;
     m_ = collision_row0_;
     for (const auto& r : robots_) {
@@ -70,6 +79,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       block_hessian_.push_back(Eigen::MatrixXd::Zero(nv, nv));
       gradient_.push_back(Eigen::VectorXd::Zero(nv));
     }
+    for (size_t ra = 0; ra < robots_.size(); ++ra)
+      for (size_t rb = ra + 1; rb < robots_.size(); ++rb)
+        coupling_hessian_.push_back(
+            Eigen::MatrixXd::Zero(robots_[rb].robot->model->nv(), robots_[ra].robot->model->nv()));
     build_jacobian_structure();
     build_hessian_structure();
   }
@@ -105,12 +118,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     std::vector<CollisionRow> rows;
     for (int k = 1; k <= K_; ++k) {
       if (!set_knot(x, k)) break;
-      for (size_t p = 0; p < self_pairs_.size(); ++p) {
-        const SelfPair& pair = self_pairs_[p];
-        if (dynamics::sphere_distance(model_of(pair), ws_of(pair), pair.a, pair.b,
-                                      gradient_of(pair)) < threshold)
-          rows.push_back({k, static_cast<int>(p)});
-      }
+      for (size_t p = 0; p < pairs_.size(); ++p)
+        if (distance(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
     }
     return rows;
   }
@@ -253,9 +262,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     if (!target_errors(x)) return false;
     for (size_t t = 0; t < targets_.size(); ++t)
       for (int i = 0; i < targets_[t].size; ++i) g[targets_[t].row + i] = errors_[t].value[i];
-    return for_each_collision_pair(x, [&](int row, const SelfPair& p) {
-      g[row] = dynamics::sphere_distance(model_of(p), ws_of(p), p.a, p.b, gradient_of(p));
-    });
+    return for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); });
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
@@ -291,10 +298,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int row = 0; row < targets_[t].size; ++row)
         for (int j = 0; j < robots_[static_cast<size_t>(targets_[t].robot)].robot->model->nv(); ++j)
           values[e++] = errors_[t].jacobian(row, j);
-    return for_each_collision_pair(x, [&](int, const SelfPair& p) {
-      Eigen::VectorXd& gradient = gradient_of(p);
-      dynamics::sphere_distance(model_of(p), ws_of(p), p.a, p.b, gradient);
-      for (Eigen::Index j = 0; j < gradient.size(); ++j) values[e++] = gradient[j];
+    return for_each_collision_pair(x, [&](int, const Pair& p) {
+      distance(p);  // gradients into gradient_[p.ra] (and gradient_[p.rb])
+      for (int r : {p.ra, p.rb}) {
+        for (Eigen::Index j = 0; j < gradient_[static_cast<size_t>(r)].size(); ++j)
+          values[e++] = gradient_[static_cast<size_t>(r)][j];
+        if (p.ra == p.rb) break;
+      }
     });
   }
 
@@ -347,19 +357,30 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
         emit_lower(H, values, e);
       }
-    // Collision rows: one dense block per robot and knot with rows.
+    // Collision rows: per knot with rows, one dense block per robot, then one coupling block per
+    // pair of robots.
     for (size_t i = 0; i < active_.size();) {
       const int k = active_[i].knot;
       for (auto& H : block_hessian_) H.setZero();
+      for (auto& H : coupling_hessian_) H.setZero();
       if (!set_knot(x, k)) return false;
       for (; i < active_.size() && active_[i].knot == k; ++i) {
-        const SelfPair& pair = self_pairs_[static_cast<size_t>(active_[i].pair)];
+        const Pair& pair = pairs_[static_cast<size_t>(active_[i].pair)];
         const double weight = lambda[collision_row0_ + static_cast<int>(i)];
-        if (weight != 0.0)
-          dynamics::add_sphere_distance_hessian(model_of(pair), ws_of(pair), pair.a, pair.b, weight,
-                                                block_hessian_[static_cast<size_t>(pair.robot)]);
+        if (weight == 0.0) continue;
+        const auto ra = static_cast<size_t>(pair.ra), rb = static_cast<size_t>(pair.rb);
+        if (ra == rb)
+          dynamics::add_sphere_distance_hessian(*robots_[ra].robot->model, ws_[ra], pair.a, pair.b,
+                                                weight, block_hessian_[ra]);
+        else
+          dynamics::add_sphere_distance_hessian(
+              *robots_[ra].robot->model, ws_[ra], pair.a, *robots_[rb].robot->model, ws_[rb],
+              pair.b, weight, block_hessian_[ra], block_hessian_[rb], coupling(ra, rb));
       }
       for (const auto& H : block_hessian_) emit_lower(H, values, e);
+      for (const auto& H : coupling_hessian_)
+        for (Eigen::Index c = 0; c < H.cols(); ++c)
+          for (Eigen::Index r = 0; r < H.rows(); ++r) values[e++] = H(r, c);
     }
     return true;
   }
@@ -402,8 +423,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     int row;   ///< first constraint row
     int size;  ///< 3 (position) or 7 (with orientation and branch)
   };
-  struct SelfPair {
-    int robot;
+  /// Two spheres: of one robot (ra == rb, a self pair) or of two (ra < rb, inter-robot).
+  struct Pair {
+    int ra, rb;
     dynamics::SphereRef a, b;
   };
 
@@ -427,12 +449,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return settings_.effort_weight * sum;
   }
 
-  const dynamics::Model& model_of(const SelfPair& p) const {
-    return *robots_[static_cast<size_t>(p.robot)].robot->model;
+  // Distance of a pair with the robots placed at the current knot; gradients into gradient_.
+  double distance(const Pair& p) {
+    const auto ra = static_cast<size_t>(p.ra), rb = static_cast<size_t>(p.rb);
+    if (ra == rb)
+      return dynamics::sphere_distance(*robots_[ra].robot->model, ws_[ra], p.a, p.b, gradient_[ra]);
+    return dynamics::sphere_distance(*robots_[ra].robot->model, ws_[ra], p.a,
+                                     *robots_[rb].robot->model, ws_[rb], p.b, gradient_[ra],
+                                     gradient_[rb]);
   }
-  dynamics::Workspace& ws_of(const SelfPair& p) { return ws_[static_cast<size_t>(p.robot)]; }
-  Eigen::VectorXd& gradient_of(const SelfPair& p) {
-    return gradient_[static_cast<size_t>(p.robot)];
+  // The coupling block d^2 / dq_rb dq_ra (ra < rb) of the per-knot collision Hessian.
+  Eigen::MatrixXd& coupling(size_t ra, size_t rb) {
+    size_t index = 0;
+    for (size_t i = 0; i < ra; ++i) index += robots_.size() - 1 - i;
+    return coupling_hessian_[index + (rb - ra - 1)];
   }
 
   static void emit_lower(const Eigen::MatrixXd& H, Number* values, Index& e) {
@@ -463,7 +493,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         knot = active_[i].knot;
         if (!set_knot(x, knot)) return false;
       }
-      f(collision_row0_ + static_cast<int>(i), self_pairs_[static_cast<size_t>(active_[i].pair)]);
+      f(collision_row0_ + static_cast<int>(i), pairs_[static_cast<size_t>(active_[i].pair)]);
     }
     return true;
   }
@@ -498,9 +528,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int j = 0; j < robots_[static_cast<size_t>(t.robot)].robot->model->nv(); ++j)
           add(t.row + row, q_index(t.knot, t.robot, j));
     for (size_t i = 0; i < active_.size(); ++i) {
-      const SelfPair& pair = self_pairs_[static_cast<size_t>(active_[i].pair)];
-      for (int j = 0; j < model_of(pair).nv(); ++j)
-        add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, pair.robot, j));
+      const Pair& pair = pairs_[static_cast<size_t>(active_[i].pair)];
+      for (int r : {pair.ra, pair.rb}) {
+        for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
+          add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, r, j));
+        if (pair.ra == pair.rb) break;
+      }
     }
   }
 
@@ -536,7 +569,15 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int p = 0; p < P_; ++p) add_block(r, (p + 1) * N_);
     for (size_t i = 0; i < active_.size(); ++i) {
       if (i > 0 && active_[i].knot == active_[i - 1].knot) continue;
-      for (size_t r = 0; r < robots_.size(); ++r) add_block(r, active_[i].knot);
+      const int k = active_[i].knot;
+      for (size_t r = 0; r < robots_.size(); ++r) add_block(r, k);
+      // Coupling blocks, column-major, in coupling()'s order; robot rb's variables come after
+      // robot ra's within a knot, so they lie in the lower triangle.
+      for (size_t ra = 0; ra < robots_.size(); ++ra)
+        for (size_t rb = ra + 1; rb < robots_.size(); ++rb)
+          for (int c = 0; c < robots_[ra].robot->model->nv(); ++c)
+            for (int r = 0; r < robots_[rb].robot->model->nv(); ++r)
+              add(q_index(k, static_cast<int>(rb), r), q_index(k, static_cast<int>(ra), c));
     }
   }
 
@@ -551,11 +592,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<PoseError> errors_;
   std::vector<Index> jac_rows_, jac_cols_;
   std::vector<Index> hess_rows_, hess_cols_;
-  std::vector<SelfPair> self_pairs_;  ///< candidate pairs
+  std::vector<Pair> pairs_;           ///< candidate pairs
   std::vector<CollisionRow> active_;  ///< sorted by knot
   int collision_row0_ = 0;
-  std::vector<Eigen::MatrixXd> block_hessian_;  ///< per robot, scratch of eval_h
-  std::vector<Eigen::VectorXd> gradient_;       ///< per robot, scratch
+  std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
+  std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
+  std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
 };
 
 // Empty when the robot's start and targets make a problem; otherwise what is wrong, in words.

@@ -122,10 +122,6 @@ Scenario load_scenario(const std::string& file) {
     }
     scenario.problem.push_back(std::move(entry));
   }
-  if (scenario.robots.size() > 1)
-    robots.fail(
-        "one robot per scenario for now: inter-robot collision and cooperative "
-        "constraints are not in the OCP yet");
   if (const auto ocp = root.optional("ocp")) load_settings(*ocp, scenario.settings);
   return scenario;
 }

@@ -100,6 +100,34 @@ TEST(Ocp, SelfCollisionSpheresAreAvoided) {
   EXPECT_NEAR(all.t_opt, s.t_opt, 1e-6);
 }
 
+// Two carts swap places along nearly the same line: their inter-robot spheres must pass.
+TEST(Ocp, InterRobotSpheresAreAvoided) {
+  const auto one = test::planar_cart("one"), two = test::planar_cart("two");
+  dynamics::SE3 goal_one, goal_two;
+  goal_one.p = {2.0, 0.0, 0.0};
+  goal_two.p = {0.0, 0.05, 0.0};
+  OcpSettings settings;
+  settings.cost = Cost::kTime;
+  const std::vector<OcpRobot> problem = {
+      {&one, Eigen::Vector2d(0.0, 0.0), {{one.tcp_frames[0], goal_one, false}}},
+      {&two, Eigen::Vector2d(2.0, 0.05), {{two.tcp_frames[0], goal_two, false}}}};
+  const OcpSolution s = solve_ocp(problem, settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  EXPECT_GT(s.collision_rows, 0);
+  double closest = 1e9;
+  for (int k = 0; k <= settings.intervals; ++k)
+    closest = std::min(closest, (s.q[0].row(k) - s.q[1].row(k)).norm() - 0.4);
+  EXPECT_GT(closest, -1e-6);
+  EXPECT_GT(s.t_opt, 2.0 * std::sqrt(2.0 / 2.0) + 1e-3);  // slower than driving straight
+  EXPECT_NEAR(s.q[0](settings.intervals, 0), 2.0, 1e-6);
+  EXPECT_NEAR(s.q[1](settings.intervals, 0), 0.0, 1e-6);
+  // The exact Hessian with its coupling blocks and the quasi-Newton one agree.
+  settings.exact_hessian = false;
+  const OcpSolution lbfgs = solve_ocp(problem, settings);
+  ASSERT_EQ(lbfgs.status, OcpStatus::kSolved) << lbfgs.message;
+  EXPECT_NEAR(lbfgs.t_opt, s.t_opt, 1e-4);
+}
+
 TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
   const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
                                                          "/config/robots/robot_a.yaml");

@@ -51,4 +51,14 @@ inline description::RobotDescription planar_cart_and_pillar() {
   return robot;
 }
 
+// The same cart without the pillar, with a sphere of 0.2 m for inter-robot collision.
+inline description::RobotDescription planar_cart(const std::string& name) {
+  description::RobotDescription robot = planar_cart_and_pillar();
+  robot.name = name;
+  robot.collision = {};
+  robot.collision.inter_robot_groups = {
+      {"hull", robot.model->frame_id("cart"), {{{0.0, 0.0, 0.0}, 0.2}}}};
+  return robot;
+}
+
 }  // namespace tandem::planner::test

@@ -40,6 +40,8 @@ struct OcpSettings {
   bool exact_hessian = true;
   /// Sphere self-collision constraints (11) of every robot at every knot after the start.
   bool self_collision = true;
+  /// Sphere constraints between the inter-robot spheres of every pair of robots, at every knot.
+  bool inter_robot_collision = true;
   double collision_margin = 0.0;  ///< m, the least distance between sphere surfaces
   /// Pairs enter the NLP where the trajectory brings them closer than this (m); a solve that
   /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
