@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "json.hpp"
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
@@ -10,27 +11,6 @@
 #include "tandem/dynamics/urdf.hpp"
 
 namespace tandem::cli {
-namespace {
-
-// JSON numbers at full precision, so another library can be compared to 1e-12.
-void put_matrix(const Eigen::Ref<const Eigen::MatrixXd>& m) {
-  std::printf("[");
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    std::printf(r ? ",[" : "[");
-    for (Eigen::Index c = 0; c < m.cols(); ++c) std::printf(c ? ",%.17g" : "%.17g", m(r, c));
-    std::printf("]");
-  }
-  std::printf("]");
-}
-
-void put_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::printf("[");
-  for (Eigen::Index i = 0; i < v.size(); ++i) std::printf(i ? ",%.17g" : "%.17g", v[i]);
-  std::printf("]");
-}
-
-}  // namespace
-
 int eval_command(const Args& args) {
   if (args.size() != 1) {
     std::cerr << "usage: tandem eval FILE.urdf < states\n";
@@ -63,25 +43,25 @@ int eval_command(const Args& args) {
     for (int f = 0; f < static_cast<int>(model->frames().size()); ++f) {
       const dynamics::SE3 T = dynamics::frame_placement(*model, ws, f);
       std::printf(f ? ",{\"position\":" : "{\"position\":");
-      put_vector(T.p);
+      json::vector(stdout, T.p);
       std::printf(",\"rotation\":");
-      put_matrix(T.R);
+      json::matrix(stdout, T.R);
       const std::pair<const char*, dynamics::ReferenceFrame> kinds[] = {
           {"jacobian_world", dynamics::ReferenceFrame::kWorld},
           {"jacobian_local", dynamics::ReferenceFrame::kLocal},
           {"jacobian_local_world_aligned", dynamics::ReferenceFrame::kLocalWorldAligned}};
       for (const auto& [key, rf] : kinds) {
         std::printf(",\"%s\":", key);
-        put_matrix(dynamics::frame_jacobian(*model, ws, f, rf));
+        json::matrix(stdout, dynamics::frame_jacobian(*model, ws, f, rf));
       }
       std::printf("}");
     }
     std::printf("],\"rnea\":");
-    put_vector(dynamics::rnea(*model, ws, q, qd, qdd));
+    json::vector(stdout, dynamics::rnea(*model, ws, q, qd, qdd));
     std::printf(",\"aba\":");
-    put_vector(dynamics::aba(*model, ws, q, qd, tau));
+    json::vector(stdout, dynamics::aba(*model, ws, q, qd, tau));
     std::printf(",\"crba\":");
-    put_matrix(dynamics::crba(*model, ws, q));
+    json::matrix(stdout, dynamics::crba(*model, ws, q));
     std::printf("}\n");
   }
   return 0;

@@ -3,7 +3,9 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "json.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 
@@ -45,22 +47,160 @@ void write_csv(const std::string& path, const planner::Scenario& scenario,
   }
 }
 
+void write_groups(std::FILE* f, const dynamics::Model& model,
+                  const std::vector<dynamics::SphereGroup>& groups) {
+  std::fprintf(f, "[");
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::fprintf(f, g ? ",{\"name\":" : "{\"name\":");
+    json::string(f, groups[g].name);
+    std::fprintf(f, ",\"frame\":");
+    json::string(f, model.frame(groups[g].frame).name);
+    std::fprintf(f, ",\"spheres\":[");
+    for (size_t s = 0; s < groups[g].spheres.size(); ++s) {
+      std::fprintf(f, s ? ",{\"center\":" : "{\"center\":");
+      json::vector(f, groups[g].spheres[s].center);
+      std::fprintf(f, ",\"radius\":");
+      json::number(f, groups[g].spheres[s].radius);
+      std::fprintf(f, "}");
+    }
+    std::fprintf(f, "]}");
+  }
+  std::fprintf(f, "]");
+}
+
+// Every number that defines the problem, then the result: enough to rebuild and solve exactly
+// the same OCP elsewhere (bench/ compares with CasADi from it) and to compare the answers.
+void write_json(const std::string& path, const planner::Scenario& scenario,
+                const planner::OcpSolution& s, const planner::Verification* v) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error(path + ": cannot write the JSON file");
+  const auto& o = scenario.settings;
+  std::fprintf(f, "{\"scenario\":");
+  json::string(f, scenario.name);
+  std::fprintf(f, ",\"gravity\":");
+  json::vector(f, scenario.problem.front().robot->model->gravity());
+  std::fprintf(f, ",\"settings\":{\"intervals\":%d,\"cost\":\"%s\",\"effort_weight\":", o.intervals,
+               o.cost == planner::Cost::kTime ? "time" : "time_and_effort");
+  json::number(f, o.effort_weight);
+  std::fprintf(f, ",\"transcription\":\"trapezoidal\",\"model\":\"int\",\"tolerance\":");
+  json::number(f, o.tolerance);
+  std::fprintf(f, ",\"max_final_time\":");
+  json::number(f, o.max_final_time);
+  std::fprintf(f, ",\"collision_margin\":");
+  json::number(f, o.collision_margin);
+  std::fprintf(f,
+               ",\"self_collision\":%s,\"inter_robot_collision\":%s,"
+               "\"orientation_branch_bound\":",
+               o.self_collision ? "true" : "false", o.inter_robot_collision ? "true" : "false");
+  json::number(f, planner::kOrientationBranchBound);
+  std::fprintf(f, "},\"robots\":[");
+  for (size_t r = 0; r < scenario.problem.size(); ++r) {
+    const auto& entry = scenario.problem[r];
+    const auto& robot = *entry.robot;
+    const auto& model = *robot.model;
+    std::fprintf(f, r ? ",{\"name\":" : "{\"name\":");
+    json::string(f, robot.name);
+    std::fprintf(f, ",\"urdf\":");
+    json::string(f, robot.urdf_file);
+    std::fprintf(f, ",\"joints\":[");
+    for (int j = 0; j < model.nv(); ++j) {
+      if (j) std::fprintf(f, ",");
+      json::string(f, model.joint(j).name);
+    }
+    std::fprintf(f, "],\"lower\":");
+    json::vector(f, model.lower_limits());
+    std::fprintf(f, ",\"upper\":");
+    json::vector(f, model.upper_limits());
+    std::fprintf(f, ",\"velocity\":");
+    json::vector(f, model.velocity_limits());
+    std::fprintf(f, ",\"acceleration\":");
+    json::vector(f, robot.acceleration_limits);
+    std::fprintf(f, ",\"effort\":");
+    json::vector(f, model.effort_limits());
+    std::fprintf(f, ",\"q0\":");
+    json::vector(f, entry.q0);
+    std::fprintf(f, ",\"targets\":[");
+    for (size_t t = 0; t < entry.targets.size(); ++t) {
+      const auto& target = entry.targets[t];
+      std::fprintf(f, t ? ",{\"frame\":" : "{\"frame\":");
+      json::string(f, model.frame(target.frame).name);
+      std::fprintf(f, ",\"waypoint\":%d,\"position\":", target.waypoint);
+      json::vector(f, target.pose.p);
+      std::fprintf(f, ",\"rotation\":");
+      if (target.orientation)
+        json::matrix(f, target.pose.R);
+      else
+        std::fprintf(f, "null");
+      std::fprintf(f, "}");
+    }
+    std::fprintf(f, "],\"self_groups\":");
+    write_groups(f, model, robot.collision.self_groups);
+    std::fprintf(f, ",\"self_pairs\":[");
+    for (size_t p = 0; p < robot.collision.self_pairs.size(); ++p)
+      std::fprintf(f, p ? ",[%d,%d]" : "[%d,%d]", robot.collision.self_pairs[p].first,
+                   robot.collision.self_pairs[p].second);
+    std::fprintf(f, "],\"inter_robot_groups\":");
+    write_groups(f, model, robot.collision.inter_robot_groups);
+    std::fprintf(f, "}");
+  }
+  std::fprintf(f, "],\"result\":{\"status\":\"%s\",\"message\":", status_name(s.status));
+  json::string(f, s.message);
+  std::fprintf(f, ",\"ipopt_status\":%d,\"iterations\":%d,\"solve_time\":", s.ipopt_status,
+               s.iterations);
+  json::number(f, s.solve_time);
+  std::fprintf(f, ",\"t_opt\":");
+  json::number(f, s.t_opt);
+  std::fprintf(f, ",\"times\":");
+  json::vector(f, s.times);
+  std::fprintf(f, ",\"q\":[");
+  for (size_t r = 0; r < s.q.size(); ++r) {
+    if (r) std::fprintf(f, ",");
+    json::matrix(f, s.q[r]);
+  }
+  std::fprintf(f, "],\"qd\":[");
+  for (size_t r = 0; r < s.qd.size(); ++r) {
+    if (r) std::fprintf(f, ",");
+    json::matrix(f, s.qd[r]);
+  }
+  std::fprintf(f, "],\"qdd\":[");
+  for (size_t r = 0; r < s.qdd.size(); ++r) {
+    if (r) std::fprintf(f, ",");
+    json::matrix(f, s.qdd[r]);
+  }
+  std::fprintf(f, "]");
+  if (v) {
+    std::fprintf(f, ",\"verification\":{\"max_bound_violation\":");
+    json::number(f, v->max_bound_violation);
+    std::fprintf(f, ",\"min_collision_distance\":");
+    json::number(f, v->min_collision_distance);
+    std::fprintf(f, ",\"max_torque_ratio\":");
+    json::number(f, v->max_torque_ratio);
+    std::fprintf(f, ",\"max_payload\":");
+    json::number(f, v->max_payload);
+    std::fprintf(f, "}");
+  }
+  std::fprintf(f, "}}\n");
+  std::fclose(f);
+}
+
 }  // namespace
 
 int solve_command(const Args& args) {
-  std::string scenario_file, csv;
+  std::string scenario_file, csv, json_file;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--csv" && i + 1 < args.size()) {
       csv = args[++i];
+    } else if (args[i] == "--json" && i + 1 < args.size()) {
+      json_file = args[++i];
     } else if (scenario_file.empty() && args[i].rfind("--", 0) != 0) {
       scenario_file = args[i];
     } else {
-      std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE]\n";
+      std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE]\n";
       return 2;
     }
   }
   if (scenario_file.empty()) {
-    std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE]\n";
+    std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE]\n";
     return 2;
   }
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
@@ -68,6 +208,7 @@ int solve_command(const Args& args) {
   std::printf("scenario %s: %s\n", scenario.name.c_str(), status_name(s.status));
   if (s.status != planner::OcpStatus::kSolved) {
     std::printf("  %s\n", s.message.c_str());
+    if (!json_file.empty()) write_json(json_file, scenario, s, nullptr);
     return 1;
   }
   std::printf("  t_opt %.6f s, %d Ipopt iterations (status %d), solve %.1f ms\n", s.t_opt,
@@ -88,6 +229,10 @@ int solve_command(const Args& args) {
   std::printf("  TCP path length        ");
   for (double l : v.tcp_path_lengths) std::printf(" %.4f m", l);
   std::printf("\n");
+  if (!json_file.empty()) {
+    write_json(json_file, scenario, s, &v);
+    std::printf("problem and result written to %s\n", json_file.c_str());
+  }
   if (!csv.empty()) {
     write_csv(csv, scenario, s);
     std::printf("trajectory written to %s\n", csv.c_str());

@@ -12,3 +12,7 @@ add_test(NAME planner.cli_solve_waypoints
   COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_waypoints.yaml)
 set_tests_properties(planner.cli_solve_waypoints PROPERTIES
   PASS_REGULAR_EXPRESSION "solved.*verification at 601 samples")
+add_test(NAME planner.cli_solve_json
+  COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
+    ${CMAKE_CURRENT_BINARY_DIR}/point_to_point.json)

@@ -1,0 +1,27 @@
+"""`tandem solve --json`: the file parses, holds every number that defines the problem, and its
+result is consistent with itself (knot times, trajectory sizes, rest at both ends, start = q0).
+Usage: check_solve_json.py TANDEM SCENARIO OUT.json"""
+import json
+import subprocess
+import sys
+
+tandem, scenario, out = sys.argv[1:4]
+subprocess.run([tandem, "solve", scenario, "--json", out], check=True, capture_output=True)
+d = json.load(open(out))
+for key in ("scenario", "gravity", "settings", "robots", "result"):
+    assert key in d, f"missing {key}"
+r = d["result"]
+assert r["status"] == "solved", r
+n = d["settings"]["intervals"]
+assert len(r["times"]) == n + 1 and abs(r["times"][-1] - r["t_opt"]) < 1e-12
+for i, robot in enumerate(d["robots"]):
+    nv = len(robot["joints"])
+    for key in ("lower", "upper", "velocity", "acceleration", "effort", "q0"):
+        assert len(robot[key]) == nv, key
+    q, qd = r["q"][i], r["qd"][i]
+    assert len(q) == n + 1 and all(len(row) == nv for row in q)
+    assert max(abs(a - b) for a, b in zip(q[0], robot["q0"])) < 1e-12
+    assert max(abs(v) for v in qd[0] + qd[-1]) < 1e-12
+    assert robot["targets"] and robot["self_groups"] and robot["self_pairs"]
+assert r["verification"]["min_collision_distance"] > 0
+print("1 passed, 0 failed")
