@@ -24,12 +24,14 @@ Eigen::Vector3d direction(const Eigen::Vector3d& ca, const Eigen::Vector3d& cb, 
   norm = d.norm();
   return norm > 1e-12 ? Eigen::Vector3d(d / norm) : Eigen::Vector3d::UnitZ();
 }
-// Direction from b to a, centre distance, and both centres' point Jacobians in ws.Jp_a, ws.Jp_b.
-Eigen::Vector3d pair_geometry(const Model& model, Workspace& ws, const SphereRef& a,
-                              const SphereRef& b, double& norm) {
-  point_jacobian(model, ws, a.group->frame, a.sphere().center, ws.Jp_a);
-  point_jacobian(model, ws, b.group->frame, b.sphere().center, ws.Jp_b);
-  return direction(sphere_center(model, ws, a), sphere_center(model, ws, b), norm);
+// Direction from b to a, the centre distance, and both centres' point Jacobians (into Ja, Jb);
+// a and b may belong to one robot or to two.
+Eigen::Vector3d pair_geometry(const Model& model_a, const Workspace& ws_a, const SphereRef& a,
+                              Eigen::Matrix3Xd& Ja, const Model& model_b, const Workspace& ws_b,
+                              const SphereRef& b, Eigen::Matrix3Xd& Jb, double& norm) {
+  point_jacobian(model_a, ws_a, a.group->frame, a.sphere().center, Ja);
+  point_jacobian(model_b, ws_b, b.group->frame, b.sphere().center, Jb);
+  return direction(sphere_center(model_a, ws_a, a), sphere_center(model_b, ws_b, b), norm);
 }
 }  // namespace
 
@@ -37,7 +39,7 @@ double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, co
                        Eigen::Ref<Eigen::VectorXd> gradient) {
   check_size("sphere_distance", "gradient", gradient.size(), model.nv());
   double norm = 0.0;
-  const Eigen::Vector3d n = pair_geometry(model, ws, a, b, norm);
+  const Eigen::Vector3d n = pair_geometry(model, ws, a, ws.Jp_a, model, ws, b, ws.Jp_b, norm);
   gradient.noalias() = (ws.Jp_a - ws.Jp_b).transpose() * n;
   return norm - a.sphere().radius - b.sphere().radius;
 }
@@ -45,7 +47,7 @@ double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, co
 void add_sphere_distance_hessian(const Model& model, Workspace& ws, const SphereRef& a,
                                  const SphereRef& b, double weight, Eigen::Ref<Eigen::MatrixXd> H) {
   double norm = 0.0;
-  const Eigen::Vector3d n = pair_geometry(model, ws, a, b, norm);
+  const Eigen::Vector3d n = pair_geometry(model, ws, a, ws.Jp_a, model, ws, b, ws.Jp_b, norm);
   // d^2 |d| = J^T (I - n n^T) J / |d| + n . d^2 d, with d = c_a - c_b and J = Jp_a - Jp_b.
   ws.Jp_a -= ws.Jp_b;
   if (norm > 1e-12) {
@@ -64,9 +66,7 @@ double sphere_distance(const Model& model_a, Workspace& ws_a, const SphereRef& a
   check_size("sphere_distance", "gradient_b", gradient_b.size(), model_b.nv());
   double norm = 0.0;
   const Eigen::Vector3d n =
-      direction(sphere_center(model_a, ws_a, a), sphere_center(model_b, ws_b, b), norm);
-  point_jacobian(model_a, ws_a, a.group->frame, a.sphere().center, ws_a.Jp_a);
-  point_jacobian(model_b, ws_b, b.group->frame, b.sphere().center, ws_b.Jp_a);
+      pair_geometry(model_a, ws_a, a, ws_a.Jp_a, model_b, ws_b, b, ws_b.Jp_a, norm);
   gradient_a.noalias() = ws_a.Jp_a.transpose() * n;
   gradient_b.noalias() = -(ws_b.Jp_a.transpose() * n);
   return norm - a.sphere().radius - b.sphere().radius;
@@ -81,9 +81,7 @@ void add_sphere_distance_hessian(const Model& model_a, Workspace& ws_a, const Sp
   check_size("add_sphere_distance_hessian", "H_ba.cols", H_ba.cols(), model_a.nv());
   double norm = 0.0;
   const Eigen::Vector3d n =
-      direction(sphere_center(model_a, ws_a, a), sphere_center(model_b, ws_b, b), norm);
-  point_jacobian(model_a, ws_a, a.group->frame, a.sphere().center, ws_a.Jp_a);
-  point_jacobian(model_b, ws_b, b.group->frame, b.sphere().center, ws_b.Jp_a);
+      pair_geometry(model_a, ws_a, a, ws_a.Jp_a, model_b, ws_b, b, ws_b.Jp_a, norm);
   // As for one robot, with J = [Jp_a, -Jp_b] over the stacked (q_a, q_b).
   if (norm > 1e-12) {
     const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) * (weight / norm);

@@ -129,8 +129,7 @@ TEST(Ocp, InterRobotSpheresAreAvoided) {
 }
 
 TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_a.yaml");
+  const auto robot = test::robot("robot_a");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
   std::mt19937 rng(41);
@@ -192,15 +191,9 @@ TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
 }
 
 TEST(Ocp, ExactHessianAndQuasiNewtonAgree) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_a.yaml");
-  const auto& model = *robot.model;
-  dynamics::Workspace ws(model);
-  dynamics::forward_kinematics(model, ws, *robot.home);
+  const auto robot = test::robot("robot_a");
   const int tcp = robot.tcp_frames[0];
-  dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
-  goal.p += Eigen::Vector3d(0.3, -0.2, -0.1);
-  goal.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.R;
+  const dynamics::SE3 goal = test::reach_from_home(robot, Eigen::Vector3d(0.3, -0.2, -0.1), 0.3);
   OcpSettings settings;
   settings.tolerance = 1e-8;
   settings.exact_hessian = true;
@@ -213,8 +206,7 @@ TEST(Ocp, ExactHessianAndQuasiNewtonAgree) {
 }
 
 TEST(Ocp, UnreachableAndInvalidStartAreReportedBeforeSolving) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_a.yaml");
+  const auto robot = test::robot("robot_a");
   dynamics::SE3 far;
   far.p = {0.0, 0.0, 4.0};
   const OcpSolution unreachable = solve_ocp({{&robot, *robot.home, {{robot.tcp_frames[0], far}}}});

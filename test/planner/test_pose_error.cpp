@@ -7,13 +7,13 @@
 #include "tandem/description/robot.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
+#include "test_problems.hpp"
 
 namespace tandem::planner {
 namespace {
 
 TEST(PoseError, JacobianMatchesFiniteDifferences) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_b.yaml");
+  const auto robot = test::robot("robot_b");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
   std::mt19937 rng(43);
@@ -45,8 +45,7 @@ TEST(PoseError, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(PoseError, ValuesAtKnownRotations) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_a.yaml");
+  const auto robot = test::robot("robot_a");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
   dynamics::forward_kinematics(model, ws, *robot.home);
@@ -72,8 +71,7 @@ namespace tandem::planner {
 namespace {
 
 TEST(PoseError, HessianMatchesFiniteDifferencesOfTheJacobian) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_a.yaml");
+  const auto robot = test::robot("robot_a");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
   std::mt19937 rng(47);

@@ -1,9 +1,28 @@
 #pragma once
 // Small problems with known answers, shared by the planner tests.
 #include "tandem/description/robot.hpp"
+#include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/urdf.hpp"
 
 namespace tandem::planner::test {
+
+/// One of the project's robots, config/robots/NAME.yaml.
+inline description::RobotDescription robot(const std::string& name) {
+  return description::load_robot_description(std::string(TANDEM_SOURCE_DIR) + "/config/robots/" +
+                                             name + ".yaml");
+}
+
+/// The pose of robot A's TCP at home, moved by `offset` (m, world) and turned by `yaw` (rad)
+/// about the vertical.
+inline dynamics::SE3 reach_from_home(const description::RobotDescription& robot,
+                                     const Eigen::Vector3d& offset, double yaw) {
+  dynamics::Workspace ws(*robot.model);
+  dynamics::forward_kinematics(*robot.model, ws, *robot.home);
+  dynamics::SE3 goal = dynamics::frame_placement(*robot.model, ws, robot.tcp_frames[0]);
+  goal.p += offset;
+  goal.R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.R;
+  return goal;
+}
 
 // One prismatic joint along x, velocity limit far away: rest-to-rest in minimum time over d with
 // |qdd| <= a is bang-bang with t_f = 2 sqrt(d / a).

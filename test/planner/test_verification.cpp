@@ -12,14 +12,12 @@ namespace tandem::planner {
 namespace {
 
 TEST(Verification, RobotAReach) {
-  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
-                                                         "/config/robots/robot_a.yaml");
+  const auto robot = test::robot("robot_a");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
-  dynamics::forward_kinematics(model, ws, *robot.home);
   const int tcp = robot.tcp_frames[0];
-  dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
-  goal.p += Eigen::Vector3d(0.3, -0.2, -0.1);
+  const dynamics::SE3 goal = test::reach_from_home(robot, Eigen::Vector3d(0.3, -0.2, -0.1), 0.0);
+  dynamics::forward_kinematics(model, ws, *robot.home);
   const std::vector<OcpRobot> problem = {{&robot, *robot.home, {{tcp, goal}}}};
   OcpSettings settings;
   const OcpSolution s = solve_ocp(problem, settings);
