@@ -125,6 +125,33 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solu
             std::max(v.terminal_orientation_error, rotation_error(T.R, target.pose.R).norm());
     }
   }
+  // Inter-robot pairs: both robots at the same time sample.
+  for (size_t ra = 0; ra < robots.size(); ++ra)
+    for (size_t rb = ra + 1; rb < robots.size(); ++rb) {
+      const auto& A = *robots[ra].robot;
+      const auto& B = *robots[rb].robot;
+      dynamics::Workspace wa(*A.model), wb(*B.model);
+      Eigen::VectorXd q, qd, qdd, ga(A.model->nv()), gb(B.model->nv());
+      for (int i = 0; i <= samples; ++i) {
+        const double t = solution.t_opt * i / samples;
+        interpolate(solution, ra, t, q, qd, qdd);
+        dynamics::forward_kinematics(*A.model, wa, q);
+        interpolate(solution, rb, t, q, qd, qdd);
+        dynamics::forward_kinematics(*B.model, wb, q);
+        for (const auto& GA : A.collision.inter_robot_groups)
+          for (const auto& GB : B.collision.inter_robot_groups)
+            for (int sa = 0; sa < static_cast<int>(GA.spheres.size()); ++sa)
+              for (int sb = 0; sb < static_cast<int>(GB.spheres.size()); ++sb) {
+                const double d = dynamics::sphere_distance(*A.model, wa, {&GA, sa}, *B.model, wb,
+                                                           {&GB, sb}, ga, gb);
+                if (d < v.min_collision_distance) {
+                  v.min_collision_distance = d;
+                  v.collision_where =
+                      at_time(A.name + " " + GA.name + "/" + B.name + " " + GB.name, t);
+                }
+              }
+      }
+    }
   return v;
 }
 

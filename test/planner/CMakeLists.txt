@@ -16,3 +16,7 @@ add_test(NAME planner.cli_solve_json
   COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/point_to_point.json)
+add_test(NAME planner.cli_solve_two_robots
+  COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml)
+set_tests_properties(planner.cli_solve_two_robots PROPERTIES
+  PASS_REGULAR_EXPRESSION "solved.*verification at 401 samples")

@@ -10,6 +10,7 @@
 #include "tandem/dynamics/urdf.hpp"
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner/pose_error.hpp"
+#include "tandem/planner/verification.hpp"
 #include "test_problems.hpp"
 
 namespace tandem::planner {
@@ -121,6 +122,11 @@ TEST(Ocp, InterRobotSpheresAreAvoided) {
   EXPECT_GT(s.t_opt, 2.0 * std::sqrt(2.0 / 2.0) + 1e-3);  // slower than driving straight
   EXPECT_NEAR(s.q[0](settings.intervals, 0), 2.0, 1e-6);
   EXPECT_NEAR(s.q[1](settings.intervals, 0), 0.0, 1e-6);
+  // Verification sees the inter-robot pairs too, between the knots.
+  const Verification v = verify(problem, s);
+  EXPECT_LE(v.min_collision_distance, closest + 1e-9);  // the knots are among the samples
+  EXPECT_GT(v.min_collision_distance, -0.05);
+  EXPECT_NE(v.collision_where.find("one hull/two hull"), std::string::npos) << v.collision_where;
   // The exact Hessian with its coupling blocks and the quasi-Newton one agree.
   settings.exact_hessian = false;
   const OcpSolution lbfgs = solve_ocp(problem, settings);

@@ -14,7 +14,8 @@ struct Verification {
   double max_bound_violation = 0.0;   ///< worst excess over a position, velocity or acceleration
                                       ///< limit (m, rad, /s, /s^2; <= 0 means within)
   std::string bound_where;            ///< "robot_a joint elbow velocity at t = 0.31 s"
-  double min_collision_distance = 0;  ///< smallest sphere-surface distance of the checked pairs, m
+  double min_collision_distance = 0;  ///< smallest sphere-surface distance, m: self pairs of
+                                      ///< each robot and inter-robot pairs
   std::string collision_where;        ///< "robot_a wrist/platform at t = 0.20 s"
   double max_torque_ratio = 0.0;      ///< max |tau| / effort limit over joints and samples
   std::string torque_where;
