@@ -682,6 +682,7 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
   app->Options()->SetIntegerValue("print_level", settings.print_level);
   app->Options()->SetNumericValue("tol", settings.tolerance);
   app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
+  app->Options()->SetNumericValue("mu_init", settings.barrier_init);
   app->Options()->SetStringValue("hessian_approximation",
                                  settings.exact_hessian ? "exact" : "limited-memory");
   if (app->Initialize() != Ipopt::Solve_Succeeded) {

@@ -58,8 +58,8 @@ FrameTarget load_target(const YamlField& field, const description::RobotDescript
 
 void load_settings(const YamlField& f, OcpSettings& s) {
   f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
-                "max_iterations", "max_final_time", "exact_hessian", "self_collision",
-                "collision_margin", "screening_distance"});
+                "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
+                "self_collision", "collision_margin", "screening_distance"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -78,6 +78,7 @@ void load_settings(const YamlField& f, OcpSettings& s) {
     if (v->as_string() != "int") v->fail("'" + v->as_string() + "': expected int");
   if (auto v = f.optional("tolerance")) s.tolerance = v->as_double(1e-12, 1.0);
   if (auto v = f.optional("max_iterations")) s.max_iterations = v->as_int(1, 100000);
+  if (auto v = f.optional("barrier_init")) s.barrier_init = v->as_double(1e-12, 1e3);
   if (auto v = f.optional("max_final_time")) s.max_final_time = v->as_double(1e-3, 3600.0);
   if (auto v = f.optional("exact_hessian")) s.exact_hessian = v->as_bool();
   if (auto v = f.optional("self_collision")) s.self_collision = v->as_bool();

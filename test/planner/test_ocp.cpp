@@ -88,7 +88,9 @@ TEST(Ocp, SelfCollisionSpheresAreAvoided) {
     closest = std::min(closest, (c - Eigen::Vector2d(1.0, -0.05)).norm() - 0.5);
   }
   EXPECT_GT(closest, -1e-6);
-  EXPECT_LT(closest, 1e-3);  // the time-optimal path touches the pillar
+  // The time-optimal path touches the pillar; the tangency lies between knots, so the closest
+  // knot is a few millimetres off (t_opt is flat there: 1.6 mm against 1.0 mm moved it 2e-6).
+  EXPECT_LT(closest, 5e-3);
   EXPECT_GT(s.t_opt, 2.0 * std::sqrt(2.0 / 2.0) + 1e-3);  // slower than the straight line
   EXPECT_NEAR(s.q[0](settings.intervals, 0), 2.0, 1e-6);
   // Screening (the default) answers the full problem: with every pair at every knot in the NLP

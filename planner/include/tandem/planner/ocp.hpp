@@ -34,6 +34,11 @@ struct OcpSettings {
   double effort_weight = 1e-8;  ///< Q = effort_weight * I (the paper's INT value)
   double tolerance = 1e-6;      ///< Ipopt tol
   int max_iterations = 500;
+  /// Ipopt's initial barrier parameter mu_init. 1e-3 rather than Ipopt's 0.1: the initial guess
+  /// (inverse kinematics, bang-bang times) is close enough that a small barrier does not push
+  /// it away first. Measured: robot A point-to-point 136 -> 67 ms, waypoints 1112 -> 486 ms,
+  /// two robots 1824 -> 825 ms, t_opt equal to 1e-5 relative.
+  double barrier_init = 1e-3;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
   int print_level = 0;           ///< Ipopt's, 0 = silent
   /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation.
