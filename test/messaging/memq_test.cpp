@@ -7,6 +7,8 @@
 
 #include <tandem/messaging/checked_subscriber.hpp>
 
+#include "message_testing.hpp"
+
 namespace tandem::messaging {
 namespace {
 
@@ -44,13 +46,7 @@ TEST(Memq, RoundTrip) {
   handle_until(lcm, inbox, 1);
   ASSERT_EQ(inbox.states.size(), 1u);
   const tandem::robot_state_t& got = inbox.states[0];
-  EXPECT_EQ(got.utime, sent.utime);
-  EXPECT_EQ(got.robot_id, sent.robot_id);
-  EXPECT_EQ(got.num_joints, sent.num_joints);
-  EXPECT_EQ(got.joint_names, sent.joint_names);
-  EXPECT_EQ(got.q, sent.q);
-  EXPECT_EQ(got.qd, sent.qd);
-  EXPECT_EQ(got.tau, sent.tau);
+  EXPECT_EQ(testing::flatten(got), testing::flatten(sent));  // every field
 
   // A truncated message on the same channel is reported, not crashed on.
   lcm.publish("TANDEM_ROBOT_STATE", bytes.data(), static_cast<unsigned>(bytes.size() - 3));

@@ -3,6 +3,8 @@
 set(_netns_run ${PROJECT_SOURCE_DIR}/tools/netns-run)
 
 add_executable(tandem_net_udpm_test lcm_udpm_test.cpp)
+# Field-by-field comparison of messages, shared with test/messaging.
+target_include_directories(tandem_net_udpm_test PRIVATE ${PROJECT_SOURCE_DIR}/test/messaging)
 target_link_libraries(tandem_net_udpm_test PRIVATE GTest::gtest_main tandem::messaging
                                                    tandem::warnings)
 add_test(NAME net.lcm_udpm_in_private_namespace

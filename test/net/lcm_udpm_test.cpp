@@ -13,6 +13,8 @@
 
 #include <tandem/messaging/checked_subscriber.hpp>
 
+#include "message_testing.hpp"
+
 namespace {
 
 std::vector<std::string> sys_class_net() {
@@ -86,13 +88,8 @@ TEST(LcmUdpm, RoundTripInPrivateNamespace) {
   ASSERT_EQ(inbox.error, "");
   ASSERT_FALSE(inbox.states.empty()) << "nothing received on " << url;
   const tandem::robot_state_t& got = inbox.states.front();
-  EXPECT_EQ(got.utime, sent.utime);
-  EXPECT_EQ(got.robot_id, sent.robot_id);
-  EXPECT_EQ(got.num_joints, sent.num_joints);
-  EXPECT_EQ(got.joint_names, sent.joint_names);
-  EXPECT_EQ(got.q, sent.q);
-  EXPECT_EQ(got.qd, sent.qd);
-  EXPECT_EQ(got.tau, sent.tau);
+  EXPECT_EQ(tandem::messaging::testing::flatten(got),
+            tandem::messaging::testing::flatten(sent));  // every field
 }
 
 }  // namespace
