@@ -113,10 +113,10 @@ void mass_matrix_from_composites(const Model& model, Workspace& ws) {
 
 void derivative_fill(const Model& model, Workspace& ws) {
   const int n = model.nq();
-  // Rows S_i^T Ic_i and S_i^T Bc_i once per body; every entry is then a few dot products.
+  // Rows S_i^T Ic_i (ws.U, left by mass_matrix_from_composites; Ic is symmetric) and S_i^T Bc_i
+  // once per body; every entry is then a few dot products.
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
-    ws.U[ui] = ws.oIo[ui] * ws.oS[ui];  // Ic is symmetric
     ws.pA[ui] = ws.oBc[ui].transpose_times(ws.oS[ui]);
     ws.oe[ui].noalias() = ws.oEc[ui].transpose() * ws.oS[ui];
   }

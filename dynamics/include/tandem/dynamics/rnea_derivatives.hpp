@@ -30,9 +30,9 @@ void derivative_kinematics(const Model& model, Workspace& ws,
 void derivative_forces(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& qdd);
-/// ws.M from the composite inertias.
+/// ws.M from the composite inertias; leaves ws.U = Ic S per body for derivative_fill.
 void mass_matrix_from_composites(const Model& model, Workspace& ws);
-/// ws.dtau_dq and ws.dtau_dqd from the passes above.
+/// ws.dtau_dq and ws.dtau_dqd from the passes above (mass_matrix_from_composites included).
 void derivative_fill(const Model& model, Workspace& ws);
 }  // namespace internal
 

@@ -50,7 +50,8 @@ class Workspace {
   std::vector<Vector6> f;      ///< net wrench transmitted by the joint, body frame
   std::vector<Vector6> f_ext;  ///< external wrench on the body, body frame
   std::vector<Matrix6> I6;     ///< body inertia as a matrix, body frame (constant)
-  // Articulated-body and composite-rigid-body quantities.
+  // Articulated-body quantities (aba); rnea_derivatives reuses U for the rows S^T Ic and pA for
+  // S^T Bc.
   std::vector<Matrix6> IA;
   std::vector<Vector6> pA;
   std::vector<Vector6> U;
