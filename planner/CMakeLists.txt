@@ -4,4 +4,4 @@ add_library(tandem_planner src/ik.cpp src/pose_error.cpp src/ocp.cpp src/verific
 add_library(tandem::planner ALIAS tandem_planner)
 target_include_directories(tandem_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_planner PUBLIC tandem::description tandem::dynamics
-                                     PRIVATE PkgConfig::IPOPT tandem::warnings)
+                                     PkgConfig::IPOPT PRIVATE tandem::warnings)

@@ -7,4 +7,5 @@ cd "$root"
 scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target tandem
-build/release/apps/tandem demo "$@"
+# OpenBLAS's threads only spin against MUMPS on small machines: one thread is faster.
+OPENBLAS_NUM_THREADS=1 build/release/apps/tandem demo "$@"

@@ -48,7 +48,7 @@ int table1(const std::string& config) {
     double time_ex = 0.0;
     int iter_ex = 0, solved = 0;
     for (size_t g = 0; g < goals.size(); ++g) {
-      const std::vector<planner::OcpRobot> problem = {{&robot, *robot.home, {{tcp, goals[g]}}}};
+      const planner::OcpProblem problem{{{&robot, *robot.home, {{tcp, goals[g]}}}}, {}};
       const planner::OcpSolution s = planner::solve_ocp(problem, settings);
       if (g == 0) {
         time_ex = s.solve_time;

@@ -22,7 +22,7 @@ void solve_reach(const std::string& config) {
   goal.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.R;
   planner::OcpSettings settings;
   const planner::OcpSolution s =
-      planner::solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+      planner::solve_ocp({{{&robot, *robot.home, {{tcp, goal}}}}, {}}, settings);
   std::printf("robot_a reach (INT, trapezoidal, N = %d, J2): ", settings.intervals);
   if (s.status != planner::OcpStatus::kSolved) {
     std::printf("not solved: %s\n", s.message.c_str());

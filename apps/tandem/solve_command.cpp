@@ -32,7 +32,7 @@ void write_csv(const std::string& path, const planner::Scenario& scenario,
   std::ofstream out(path);
   if (!out) throw Error(path + ": cannot write the CSV file");
   out << "t";
-  for (const auto& r : scenario.problem)
+  for (const auto& r : scenario.problem.robots)
     for (const char* kind : {"q", "qd", "qdd"})
       for (const auto& j : r.robot->model->joints())
         out << "," << r.robot->name << "." << kind << "." << j.name;
@@ -40,7 +40,7 @@ void write_csv(const std::string& path, const planner::Scenario& scenario,
   out.precision(17);
   for (Eigen::Index k = 0; k < s.times.size(); ++k) {
     out << s.times[k];
-    for (size_t r = 0; r < scenario.problem.size(); ++r)
+    for (size_t r = 0; r < scenario.problem.robots.size(); ++r)
       for (const Eigen::MatrixXd* m : {&s.q[r], &s.qd[r], &s.qdd[r]})
         for (Eigen::Index j = 0; j < m->cols(); ++j) out << "," << (*m)(k, j);
     out << "\n";
@@ -68,6 +68,53 @@ void write_groups(std::FILE* f, const dynamics::Model& model,
   std::fprintf(f, "]");
 }
 
+// "q", "qd", "qdd": per robot, knot after knot.
+void write_trajectories(std::FILE* f, const planner::OcpSolution& s) {
+  const std::pair<const char*, const std::vector<Eigen::MatrixXd>*> parts[] = {
+      {"q", &s.q}, {"qd", &s.qd}, {"qdd", &s.qdd}};
+  for (size_t i = 0; i < 3; ++i) {
+    std::fprintf(f, i ? ",\"%s\":[" : "\"%s\":[", parts[i].first);
+    for (size_t r = 0; r < parts[i].second->size(); ++r) {
+      if (r) std::fprintf(f, ",");
+      json::matrix(f, (*parts[i].second)[r]);
+    }
+    std::fprintf(f, "]");
+  }
+}
+
+void write_grasps(std::FILE* f, const planner::OcpProblem& problem) {
+  std::fprintf(f, "[");
+  for (size_t g = 0; g < problem.grasps.size(); ++g) {
+    const auto& grasp = problem.grasps[g];
+    std::fprintf(f, g ? ",{\"form\":\"%s\",\"mass\":" : "{\"form\":\"%s\",\"mass\":",
+                 grasp.form == planner::GraspForm::kRigid ? "rigid" : "paper");
+    json::number(f, grasp.mass);
+    std::fprintf(f, ",\"holders\":[");
+    for (size_t h = 0; h < grasp.holders.size(); ++h) {
+      const auto& holder = grasp.holders[h];
+      std::fprintf(f, h ? ",{\"robot\":%d,\"frame\":" : "{\"robot\":%d,\"frame\":", holder.robot);
+      json::string(
+          f,
+          problem.robots[static_cast<size_t>(holder.robot)].robot->model->frame(holder.frame).name);
+      std::fprintf(f, "}");
+    }
+    // Each other holder's pose in the first's TCP frame at the start: what the grasp keeps.
+    std::fprintf(f, "],\"relative\":[");
+    for (size_t h = 1; h < grasp.holders.size(); ++h) {
+      const dynamics::SE3 offset = planner::grasp_offset(problem, grasp, h);
+      std::fprintf(f, h > 1 ? ",{\"position\":" : "{\"position\":");
+      json::vector(f, offset.p);
+      std::fprintf(f, ",\"rotation\":");
+      json::matrix(f, offset.R);
+      std::fprintf(f, ",\"distance\":");
+      json::number(f, offset.p.norm());
+      std::fprintf(f, "}");
+    }
+    std::fprintf(f, "]}");
+  }
+  std::fprintf(f, "]");
+}
+
 // Every number that defines the problem, then the result: enough to rebuild and solve exactly
 // the same OCP elsewhere (bench/ compares with CasADi from it) and to compare the answers.
 void write_json(const std::string& path, const planner::Scenario& scenario,
@@ -78,12 +125,16 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   std::fprintf(f, "{\"scenario\":");
   json::string(f, scenario.name);
   std::fprintf(f, ",\"gravity\":");
-  json::vector(f, scenario.problem.front().robot->model->gravity());
+  json::vector(f, scenario.problem.robots.front().robot->model->gravity());
   std::fprintf(f, ",\"settings\":{\"intervals\":%d,\"cost\":\"%s\",\"effort_weight\":", o.intervals,
                o.cost == planner::Cost::kTime ? "time" : "time_and_effort");
   json::number(f, o.effort_weight);
   std::fprintf(f, ",\"transcription\":\"trapezoidal\",\"model\":\"int\",\"tolerance\":");
   json::number(f, o.tolerance);
+  std::fprintf(f, ",\"barrier_init\":");
+  json::number(f, o.barrier_init);
+  std::fprintf(f, ",\"mumps_pivot_order\":%d,\"max_iterations\":%d,\"exact_hessian\":%s",
+               o.mumps_pivot_order, o.max_iterations, o.exact_hessian ? "true" : "false");
   std::fprintf(f, ",\"max_final_time\":");
   json::number(f, o.max_final_time);
   std::fprintf(f, ",\"collision_margin\":");
@@ -94,8 +145,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
                o.self_collision ? "true" : "false", o.inter_robot_collision ? "true" : "false");
   json::number(f, planner::kOrientationBranchBound);
   std::fprintf(f, "},\"robots\":[");
-  for (size_t r = 0; r < scenario.problem.size(); ++r) {
-    const auto& entry = scenario.problem[r];
+  for (size_t r = 0; r < scenario.problem.robots.size(); ++r) {
+    const auto& entry = scenario.problem.robots[r];
     const auto& robot = *entry.robot;
     const auto& model = *robot.model;
     std::fprintf(f, r ? ",{\"name\":" : "{\"name\":");
@@ -143,7 +194,16 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
     write_groups(f, model, robot.collision.inter_robot_groups);
     std::fprintf(f, "}");
   }
-  std::fprintf(f, "],\"result\":{\"status\":\"%s\",\"message\":", status_name(s.status));
+  std::fprintf(f, "],\"grasps\":");
+  write_grasps(f, scenario.problem);
+  if (s.guess) {
+    std::fprintf(f, ",\"initial_guess\":{\"phase_durations\":");
+    json::vector(f, s.guess->phase_durations);
+    std::fprintf(f, ",");
+    write_trajectories(f, *s.guess);
+    std::fprintf(f, "}");
+  }
+  std::fprintf(f, ",\"result\":{\"status\":\"%s\",\"message\":", status_name(s.status));
   json::string(f, s.message);
   std::fprintf(f, ",\"ipopt_status\":%d,\"iterations\":%d,\"solve_time\":", s.ipopt_status,
                s.iterations);
@@ -152,22 +212,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   json::number(f, s.t_opt);
   std::fprintf(f, ",\"times\":");
   json::vector(f, s.times);
-  std::fprintf(f, ",\"q\":[");
-  for (size_t r = 0; r < s.q.size(); ++r) {
-    if (r) std::fprintf(f, ",");
-    json::matrix(f, s.q[r]);
-  }
-  std::fprintf(f, "],\"qd\":[");
-  for (size_t r = 0; r < s.qd.size(); ++r) {
-    if (r) std::fprintf(f, ",");
-    json::matrix(f, s.qd[r]);
-  }
-  std::fprintf(f, "],\"qdd\":[");
-  for (size_t r = 0; r < s.qdd.size(); ++r) {
-    if (r) std::fprintf(f, ",");
-    json::matrix(f, s.qdd[r]);
-  }
-  std::fprintf(f, "]");
+  std::fprintf(f, ",");
+  write_trajectories(f, s);
   if (v) {
     std::fprintf(f, ",\"verification\":{\"max_bound_violation\":");
     json::number(f, v->max_bound_violation);
@@ -177,6 +223,10 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
     json::number(f, v->max_torque_ratio);
     std::fprintf(f, ",\"max_payload\":");
     json::number(f, v->max_payload);
+    std::fprintf(f, ",\"max_grasp_position_error\":");
+    json::number(f, v->max_grasp_position_error);
+    std::fprintf(f, ",\"max_grasp_orientation_error\":");
+    json::number(f, v->max_grasp_orientation_error);
     std::fprintf(f, "}");
   }
   std::fprintf(f, "}}\n");
@@ -226,6 +276,9 @@ int solve_command(const Args& args) {
               v.terminal_orientation_error);
   std::printf("  largest payload         %.2f kg at the TCPs (%s)\n", v.max_payload,
               v.payload_where.c_str());
+  if (!scenario.problem.grasps.empty())
+    std::printf("  cooperative error       %.2e m, %.2e rad (%s)\n", v.max_grasp_position_error,
+                v.max_grasp_orientation_error, v.grasp_where.c_str());
   std::printf("  TCP path length        ");
   for (double l : v.tcp_path_lengths) std::printf(" %.4f m", l);
   std::printf("\n");

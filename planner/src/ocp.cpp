@@ -1,5 +1,7 @@
 #include "tandem/planner/ocp.hpp"
 
+#include "tandem/planner/ocp_nlp.hpp"
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -7,9 +9,11 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "tandem/dynamics/collision.hpp"
+#include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
 
@@ -24,17 +28,22 @@ using Ipopt::Number;
 // (robot r at offset_[r]), so every defect row touches one joint; interval k lasts T_(k / N) / N.
 // Constraints: trapezoidal defects (2 nt per interval), then per target its position (3 rows)
 // and, when prescribed, quaternion vector (3) and branch inequality (1) at the knot ending its
-// phase, then the sphere pairs (11), self and inter-robot, of the active set: (knot, pair) rows,
-// knots 1..K (knot 0 is the fixed start). solve_ocp screens the pairs: only those close along the
-// current trajectory enter, and pairs found close after a solve are added before solving again.
+// phase, then the grasp links (each other holder against the first: 3 position rows, rigid, or
+// 1 distance row, paper, then 3 orientation rows) at knots 1..K, then the sphere pairs (11),
+// self and inter-robot, of the active set: (knot, pair) rows, knots 1..K (knot 0 is the fixed
+// start). solve_ocp screens the pairs: only those close along the current trajectory enter, and
+// pairs found close after a solve are added before solving again.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
-  IntTrapezoidalNlp(const std::vector<OcpRobot>& robots, const OcpSettings& settings,
-                    const std::vector<std::vector<Eigen::VectorXd>>& q_goal)
-      : robots_(robots),
+  /// tracked[r]: robot r's knot positions when it holds a workpiece (else empty), for the guess.
+  IntTrapezoidalNlp(const OcpProblem& problem, const OcpSettings& settings,
+                    const std::vector<std::vector<Eigen::VectorXd>>& q_goal,
+                    std::vector<Eigen::MatrixXd> tracked)
+      : robots_(problem.robots),
         settings_(settings),
         q_goal_(q_goal),
+        tracked_(std::move(tracked)),
         N_(settings.intervals),
         P_(static_cast<int>(q_goal.front().size())),
         K_(P_ * N_) {
@@ -72,7 +81,38 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
                 for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
                   pairs_.push_back(
                       {static_cast<int>(ra), static_cast<int>(rb), {&A, sa}, {&B, sb}});
-    collision_row0_ = K_ * 2 * nt_ + pose_rows_;
+    grasp_row0_ = K_ * 2 * nt_ + pose_rows_;
+    for (const Grasp& grasp : problem.grasps)
+      for (size_t h = 1; h < grasp.holders.size(); ++h) {
+        const GraspHolder& first = grasp.holders.front();
+        const GraspHolder& other = grasp.holders[h];
+        GraspLink l;
+        l.ri = first.robot;
+        l.fi = first.frame;
+        l.rj = other.robot;
+        l.fj = other.frame;
+        l.form = grasp.form;
+        l.rows = grasp.form == GraspForm::kRigid ? 6 : 4;
+        l.offset = grasp_offset(problem, grasp, h);
+        l.distance = l.offset.p.norm();
+        l.row = link_rows_;
+        l.tcp_i = {"tcp", first.frame, {dynamics::Sphere{}}};
+        l.tcp_j = {"tcp", other.frame, {dynamics::Sphere{}}};
+        const int ni = robots_[static_cast<size_t>(l.ri)].robot->model->nv();
+        const int nj = robots_[static_cast<size_t>(l.rj)].robot->model->nv();
+        l.J_i.setZero(6, ni);
+        l.J_j.setZero(6, nj);
+        l.Jp_i.setZero(3, ni);
+        l.Jp_j.setZero(3, nj);
+        l.Jo_i.setZero(3, ni);
+        l.Jo_j.setZero(3, nj);
+        l.g_i.setZero(ni);
+        l.g_j.setZero(nj);
+        l.H_ba.setZero(nj, ni);
+        link_rows_ += l.rows;
+        links_.push_back(std::move(l));
+      }
+    collision_row0_ = grasp_row0_ + K_ * link_rows_;
     m_ = collision_row0_;
     for (const auto& r : robots_) {
       const int nv = r.robot->model->nv();
@@ -205,6 +245,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int k = p * N_; k <= (p + 1) * N_; ++k) {
         const double s = static_cast<double>(k - p * N_) / N_;
         for (size_t r = 0; r < robots_.size(); ++r) {
+          if (tracked_[r].size() > 0) {
+            set_tracked_knot(x, r, k, T / N_);
+            continue;
+          }
           const Eigen::VectorXd& a = phase_start(r, p);
           const Eigen::VectorXd& b = q_goal_[r][static_cast<size_t>(p)];
           for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
@@ -262,6 +306,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     if (!target_errors(x)) return false;
     for (size_t t = 0; t < targets_.size(); ++t)
       for (int i = 0; i < targets_[t].size; ++i) g[targets_[t].row + i] = errors_[t].value[i];
+    for (int k = 1; k <= K_ && !links_.empty(); ++k) {
+      if (!set_knot(x, k)) return false;
+      for (GraspLink& l : links_) {
+        evaluate_link(l);
+        for (int i = 0; i < l.rows; ++i) g[link_row(k, l) + i] = l.value[i];
+      }
+    }
     return for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); });
   }
 
@@ -298,6 +349,17 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int row = 0; row < targets_[t].size; ++row)
         for (int j = 0; j < robots_[static_cast<size_t>(targets_[t].robot)].robot->model->nv(); ++j)
           values[e++] = errors_[t].jacobian(row, j);
+    for (int k = 1; k <= K_ && !links_.empty(); ++k) {
+      if (!set_knot(x, k)) return false;
+      for (GraspLink& l : links_) {
+        evaluate_link(l);
+        for (int row = 0; row < l.rows; ++row) {
+          for (Eigen::Index j = 0; j < l.J_i.cols(); ++j) values[e++] = l.J_i(row, j);
+          if (l.ri != l.rj)
+            for (Eigen::Index j = 0; j < l.J_j.cols(); ++j) values[e++] = l.J_j(row, j);
+        }
+      }
+    }
     return for_each_collision_pair(x, [&](int, const Pair& p) {
       distance(p);  // gradients into gradient_[p.ra] (and gradient_[p.rb])
       for (int r : {p.ra, p.rb}) {
@@ -340,33 +402,27 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
             values[e++] = c * x[u_index(k, j)];  // (T_p, u_k)
             values[e++] = c * x[t_index(p)];     // (u_k, u_k)
           }
-    // Targets: one dense block per robot and waypoint.
-    if (!target_errors(x)) return false;
-    for (size_t r = 0; r < robots_.size(); ++r)
-      for (int p = 0; p < P_; ++p) {
-        Eigen::MatrixXd& H = block_hessian_[r];
-        H.setZero();
-        set_robot_knot(x, r, (p + 1) * N_);
-        for (size_t t = 0; t < targets_.size(); ++t) {
-          if (targets_[t].robot != static_cast<int>(r) || targets_[t].target->waypoint != p)
-            continue;
-          Eigen::Matrix<double, 7, 1> weights = Eigen::Matrix<double, 7, 1>::Zero();
-          for (int i = 0; i < targets_[t].size; ++i) weights[i] = lambda[targets_[t].row + i];
-          add_pose_error_hessian(*robots_[r].robot->model, ws_[r], targets_[t].target->frame,
-                                 targets_[t].target->pose, weights, H);
-        }
-        emit_lower(H, values, e);
-      }
-    // Collision rows: per knot with rows, one dense block per robot, then one coupling block per
-    // pair of robots.
-    for (size_t i = 0; i < active_.size();) {
-      const int k = active_[i].knot;
+    // Per knot with targets, grasps or collision rows: one dense block per robot, then one
+    // coupling block per pair of robots.
+    size_t next = 0;  // the first active collision row at or after the knot
+    for (const int k : hessian_knots_) {
       for (auto& H : block_hessian_) H.setZero();
       for (auto& H : coupling_hessian_) H.setZero();
       if (!set_knot(x, k)) return false;
-      for (; i < active_.size() && active_[i].knot == k; ++i) {
-        const Pair& pair = pairs_[static_cast<size_t>(active_[i].pair)];
-        const double weight = lambda[collision_row0_ + static_cast<int>(i)];
+      for (size_t t = 0; t < targets_.size(); ++t) {
+        if (targets_[t].knot != k) continue;
+        const auto r = static_cast<size_t>(targets_[t].robot);
+        Eigen::Matrix<double, 7, 1> weights = Eigen::Matrix<double, 7, 1>::Zero();
+        for (int i = 0; i < targets_[t].size; ++i) weights[i] = lambda[targets_[t].row + i];
+        add_pose_error_hessian(*robots_[r].robot->model, ws_[r], targets_[t].target->frame,
+                               targets_[t].target->pose, weights, block_hessian_[r]);
+      }
+      if (k >= 1)
+        for (GraspLink& l : links_) add_link_hessian(l, lambda + link_row(k, l));
+      while (next < active_.size() && active_[next].knot < k) ++next;
+      for (; next < active_.size() && active_[next].knot == k; ++next) {
+        const Pair& pair = pairs_[static_cast<size_t>(active_[next].pair)];
+        const double weight = lambda[collision_row0_ + static_cast<int>(next)];
         if (weight == 0.0) continue;
         const auto ra = static_cast<size_t>(pair.ra), rb = static_cast<size_t>(pair.rb);
         if (ra == rb)
@@ -389,16 +445,21 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
                          const Number*, Index, const Number*, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     x_solution.assign(x, x + n);
-    solution.phase_durations.resize(P_);
-    for (int p = 0; p < P_; ++p) solution.phase_durations[p] = x[t_index(p)];
-    solution.times.resize(K_ + 1);
-    solution.times[0] = 0.0;
-    for (int k = 0; k < K_; ++k)
-      solution.times[k + 1] = solution.times[k] + x[t_index(k / N_)] / N_;
-    solution.t_opt = solution.times[K_];
-    solution.q.clear();
-    solution.qd.clear();
-    solution.qdd.clear();
+    solution = trajectory(x);
+  }
+
+  /// The knot times and per-robot trajectories of the variables x.
+  OcpSolution trajectory(const Number* x) const {
+    OcpSolution out;
+    out.phase_durations.resize(P_);
+    for (int p = 0; p < P_; ++p) out.phase_durations[p] = x[t_index(p)];
+    out.times.resize(K_ + 1);
+    out.times[0] = 0.0;
+    for (int k = 0; k < K_; ++k) out.times[k + 1] = out.times[k] + x[t_index(k / N_)] / N_;
+    out.t_opt = out.times[K_];
+    out.q.clear();
+    out.qd.clear();
+    out.qdd.clear();
     for (size_t r = 0; r < robots_.size(); ++r) {
       const int nv = robots_[r].robot->model->nv();
       Eigen::MatrixXd q(K_ + 1, nv), qd(K_ + 1, nv), u(K_ + 1, nv);
@@ -409,10 +470,28 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           qd(k, j) = x[iq + nt_];
           u(k, j) = x[iq + 2 * nt_];
         }
-      solution.q.push_back(std::move(q));
-      solution.qd.push_back(std::move(qd));
-      solution.qdd.push_back(std::move(u));
+      out.q.push_back(std::move(q));
+      out.qd.push_back(std::move(qd));
+      out.qdd.push_back(std::move(u));
     }
+    return out;
+  }
+
+  /// Empty when the start is collision-free; otherwise the closest pair, in words.
+  std::string start_collision(const Number* x) {
+    if (!set_knot(x, 0)) return "the start is not finite";
+    for (const Pair& p : pairs_) {
+      const double d = distance(p);
+      if (d >= settings_.collision_margin - 1e-9) continue;
+      std::ostringstream s;
+      s << "the start is in collision: robot '" << robots_[static_cast<size_t>(p.ra)].robot->name
+        << "' sphere " << p.a.index << " of group '" << p.a.group->name << "' and robot '"
+        << robots_[static_cast<size_t>(p.rb)].robot->name << "' sphere " << p.b.index
+        << " of group '" << p.b.group->name << "' are " << d << " m apart (margin "
+        << settings_.collision_margin << " m)";
+      return s.str();
+    }
+    return "";
   }
 
  private:
@@ -428,6 +507,93 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     int ra, rb;
     dynamics::SphereRef a, b;
   };
+  /// A grasp's holder j against its first holder i, with the scratch of its evaluation.
+  struct GraspLink {
+    int ri, fi, rj, fj;
+    GraspForm form;
+    int rows;                            ///< 6 (rigid) or 4 (paper)
+    int row;                             ///< first row within a knot's grasp rows
+    dynamics::SE3 offset;                ///< TCP j in TCP i's frame at the start
+    double distance;                     ///< |offset.p|, the paper's constant distance
+    dynamics::SphereGroup tcp_i, tcp_j;  ///< zero-radius spheres at the TCPs: their distance
+    Eigen::Matrix<double, 6, 1> value;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> J_i, J_j;  ///< J_i holds the sum on one robot
+    Eigen::Matrix3Xd Jp_i, Jp_j, Jo_i, Jo_j;
+    Eigen::VectorXd g_i, g_j;
+    Eigen::MatrixXd H_ba;  ///< d^2 / dq_j dq_i, nv_j x nv_i
+  };
+
+  int link_row(int k, const GraspLink& l) const {
+    return grasp_row0_ + (k - 1) * link_rows_ + l.row;
+  }
+
+  // Rows of link l with the kinematics of its knot in place: l.value, l.J_i and l.J_j.
+  void evaluate_link(GraspLink& l) {
+    const auto ri = static_cast<size_t>(l.ri), rj = static_cast<size_t>(l.rj);
+    const auto& mi = *robots_[ri].robot->model;
+    const auto& mj = *robots_[rj].robot->model;
+    int row = 3;
+    if (l.form == GraspForm::kRigid) {
+      // TCP j at the point of TCP i's frame where the grasp put it: world rows.
+      const dynamics::SE3 Ti = dynamics::frame_placement(mi, ws_[ri], l.fi);
+      const dynamics::SE3 Tj = dynamics::frame_placement(mj, ws_[rj], l.fj);
+      l.value.head<3>() = Tj.p - Ti.p - Ti.R * l.offset.p;
+      dynamics::point_jacobian(mi, ws_[ri], l.fi, l.offset.p, l.Jp_i);
+      dynamics::point_jacobian(mj, ws_[rj], l.fj, Eigen::Vector3d::Zero(), l.Jp_j);
+      l.J_i.topRows<3>() = -l.Jp_i;
+      l.J_j.topRows<3>() = l.Jp_j;
+    } else {
+      const dynamics::SphereRef a{&l.tcp_i, 0}, b{&l.tcp_j, 0};
+      if (ri == rj) {
+        l.value[0] = dynamics::sphere_distance(mi, ws_[ri], a, b, l.g_i) - l.distance;
+        l.g_j.setZero();
+      } else {
+        l.value[0] =
+            dynamics::sphere_distance(mi, ws_[ri], a, mj, ws_[rj], b, l.g_i, l.g_j) - l.distance;
+      }
+      l.J_i.row(0) = l.g_i.transpose();
+      l.J_j.row(0) = l.g_j.transpose();
+      row = 1;
+    }
+    const FramePair f{&mi, &ws_[ri], l.fi, &mj, &ws_[rj], l.fj};
+    l.value.segment<3>(row) = relative_orientation_error(f, l.offset.R, l.Jo_i, l.Jo_j);
+    l.J_i.middleRows<3>(row) = l.Jo_i;
+    l.J_j.middleRows<3>(row) = l.Jo_j;
+    if (ri == rj) l.J_i.topRows(l.rows) += l.J_j.topRows(l.rows);
+  }
+
+  // weights . (second derivatives of link l's rows) into the knot's blocks.
+  void add_link_hessian(GraspLink& l, const Number* weights) {
+    const auto ri = static_cast<size_t>(l.ri), rj = static_cast<size_t>(l.rj);
+    const auto& mi = *robots_[ri].robot->model;
+    const auto& mj = *robots_[rj].robot->model;
+    Eigen::MatrixXd& H_ii = block_hessian_[ri];
+    Eigen::MatrixXd& H_jj = block_hessian_[rj];
+    l.H_ba.setZero();
+    int row = 3;
+    if (l.form == GraspForm::kRigid) {
+      const Eigen::Vector3d w(weights[0], weights[1], weights[2]);
+      dynamics::add_point_hessian(mi, ws_[ri], l.fi, l.offset.p, -w, H_ii);
+      dynamics::add_point_hessian(mj, ws_[rj], l.fj, Eigen::Vector3d::Zero(), w, H_jj);
+    } else {
+      const dynamics::SphereRef a{&l.tcp_i, 0}, b{&l.tcp_j, 0};
+      if (ri == rj)
+        dynamics::add_sphere_distance_hessian(mi, ws_[ri], a, b, weights[0], H_ii);
+      else
+        dynamics::add_sphere_distance_hessian(mi, ws_[ri], a, mj, ws_[rj], b, weights[0], H_ii,
+                                              H_jj, l.H_ba);
+      row = 1;
+    }
+    const FramePair f{&mi, &ws_[ri], l.fi, &mj, &ws_[rj], l.fj};
+    const Eigen::Vector3d w(weights[row], weights[row + 1], weights[row + 2]);
+    add_relative_orientation_hessian(f, l.offset.R, w, H_ii, H_jj, l.H_ba);
+    if (ri == rj)
+      H_ii += l.H_ba + l.H_ba.transpose();
+    else if (ri < rj)
+      coupling(ri, rj) += l.H_ba;
+    else
+      coupling(rj, ri) += l.H_ba.transpose();
+  }
 
   int q_index(int k, int r, int j) const {
     return k * block_ + offset_[static_cast<size_t>(r)] + j;
@@ -438,6 +604,24 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   double end_weight(int k, int p) const { return (k == p * N_ || k == (p + 1) * N_) ? 0.5 : 1.0; }
   const Eigen::VectorXd& phase_start(size_t r, int p) const {
     return p == 0 ? robots_[r].q0 : q_goal_[r][static_cast<size_t>(p - 1)];
+  }
+
+  // Knot k of a tracked robot: positions as tracked, velocities and accelerations by central
+  // differences (h the interval), from and to rest at the ends.
+  void set_tracked_knot(Number* x, size_t r, int k, double h) const {
+    const Eigen::MatrixXd& Q = tracked_[r];
+    for (Eigen::Index j = 0; j < Q.cols(); ++j) {
+      const int iq = q_index(k, static_cast<int>(r), static_cast<int>(j));
+      x[iq] = Q(k, j);
+      if (k == 0 || k == K_) {
+        const int inner = k == 0 ? 1 : K_ - 1;
+        x[iq + nt_] = 0.0;
+        x[iq + 2 * nt_] = 2.0 * (Q(inner, j) - Q(k, j)) / (h * h);
+      } else {
+        x[iq + nt_] = (Q(k + 1, j) - Q(k - 1, j)) / (2.0 * h);
+        x[iq + 2 * nt_] = (Q(k + 1, j) - 2.0 * Q(k, j) + Q(k - 1, j)) / (h * h);
+      }
+    }
   }
 
   double phase_effort(const Number* x, int p) const {
@@ -527,6 +711,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (int row = 0; row < t.size; ++row)
         for (int j = 0; j < robots_[static_cast<size_t>(t.robot)].robot->model->nv(); ++j)
           add(t.row + row, q_index(t.knot, t.robot, j));
+    for (int k = 1; k <= K_ && !links_.empty(); ++k)
+      for (const GraspLink& l : links_)
+        for (int row = 0; row < l.rows; ++row)
+          for (int r : {l.ri, l.rj}) {
+            for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
+              add(link_row(k, l) + row, q_index(k, r, j));
+            if (l.ri == l.rj) break;
+          }
     for (size_t i = 0; i < active_.size(); ++i) {
       const Pair& pair = pairs_[static_cast<size_t>(active_[i].pair)];
       for (int r : {pair.ra, pair.rb}) {
@@ -565,11 +757,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
             add(t_index(p), u_index(k, j));
             add(u_index(k, j), u_index(k, j));
           }
-    for (size_t r = 0; r < robots_.size(); ++r)
-      for (int p = 0; p < P_; ++p) add_block(r, (p + 1) * N_);
-    for (size_t i = 0; i < active_.size(); ++i) {
-      if (i > 0 && active_[i].knot == active_[i - 1].knot) continue;
-      const int k = active_[i].knot;
+    hessian_knots_.clear();
+    for (const auto& t : targets_) hessian_knots_.push_back(t.knot);
+    for (const auto& row : active_) hessian_knots_.push_back(row.knot);
+    for (int k = 1; k <= K_ && !links_.empty(); ++k) hessian_knots_.push_back(k);
+    std::sort(hessian_knots_.begin(), hessian_knots_.end());
+    hessian_knots_.erase(std::unique(hessian_knots_.begin(), hessian_knots_.end()),
+                         hessian_knots_.end());
+    for (const int k : hessian_knots_) {
       for (size_t r = 0; r < robots_.size(); ++r) add_block(r, k);
       // Coupling blocks, column-major, in coupling()'s order; robot rb's variables come after
       // robot ra's within a knot, so they lie in the lower triangle.
@@ -583,7 +778,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
 
   const std::vector<OcpRobot>& robots_;
   const OcpSettings& settings_;
-  const std::vector<std::vector<Eigen::VectorXd>>& q_goal_;
+  const std::vector<std::vector<Eigen::VectorXd>> q_goal_;
+  const std::vector<Eigen::MatrixXd> tracked_;
   const int N_, P_, K_;
   int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, pose_rows_ = 0;
   std::vector<int> offset_;
@@ -594,14 +790,19 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Index> hess_rows_, hess_cols_;
   std::vector<Pair> pairs_;           ///< candidate pairs
   std::vector<CollisionRow> active_;  ///< sorted by knot
+  std::vector<GraspLink> links_;
+  int grasp_row0_ = 0, link_rows_ = 0;  ///< link_rows_: grasp rows per knot
   int collision_row0_ = 0;
+  std::vector<int> hessian_knots_;                 ///< knots with dense Hessian blocks, ascending
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
 };
 
 // Empty when the robot's start and targets make a problem; otherwise what is wrong, in words.
-std::string describe_start_problem(const OcpRobot& r, int phases) {
+// `targets` are the robot's own and those its grasps derive.
+std::string describe_start_problem(const OcpRobot& r, const std::vector<FrameTarget>& targets,
+                                   int phases) {
   const auto& model = *r.robot->model;
   if (r.q0.size() != model.nq())
     return "robot '" + r.robot->name + "': start has " + std::to_string(r.q0.size()) +
@@ -618,48 +819,211 @@ std::string describe_start_problem(const OcpRobot& r, int phases) {
   }
   for (int w = 0; w < phases; ++w) {
     bool has = false;
-    for (const auto& t : r.targets) has |= t.waypoint == w;
+    for (const auto& t : targets) has |= t.waypoint == w;
     if (!has) return "robot '" + r.robot->name + "': no target at waypoint " + std::to_string(w);
+  }
+  return "";
+}
+
+// Empty when grasp g is well formed: holders are TCPs of the problem's robots, each holding one
+// workpiece, the first holder's targets have orientations and the others have none.
+std::string describe_grasp_problem(const OcpProblem& problem, size_t g,
+                                   std::vector<std::pair<int, int>>& held) {
+  const Grasp& grasp = problem.grasps[g];
+  const std::string name = "grasp " + std::to_string(g);
+  if (grasp.holders.size() < 2) return name + ": needs at least two holders";
+  if (!std::isfinite(grasp.mass) || grasp.mass < 0.0) return name + ": mass must be >= 0";
+  for (size_t h = 0; h < grasp.holders.size(); ++h) {
+    const GraspHolder& holder = grasp.holders[h];
+    if (holder.robot < 0 || holder.robot >= static_cast<int>(problem.robots.size()))
+      return name + ": holder " + std::to_string(h) + " names robot " +
+             std::to_string(holder.robot) + " of " + std::to_string(problem.robots.size());
+    const auto& robot = *problem.robots[static_cast<size_t>(holder.robot)].robot;
+    if (holder.frame < 0 || holder.frame >= static_cast<int>(robot.model->frames().size()))
+      return name + ": holder " + std::to_string(h) + " has no valid frame";
+    const std::pair<int, int> key{holder.robot, holder.frame};
+    if (std::find(held.begin(), held.end(), key) != held.end())
+      return name + ": robot '" + robot.name + "' frame '" + robot.model->frame(holder.frame).name +
+             "' already holds a workpiece";
+    held.push_back(key);
+    for (const auto& t : problem.robots[static_cast<size_t>(holder.robot)].targets) {
+      if (t.frame != holder.frame) continue;
+      if (h > 0)
+        return name + ": robot '" + robot.name + "' frame '" +
+               robot.model->frame(holder.frame).name +
+               "' has targets of its own; only the first holder's are given, the grasp places "
+               "the others";
+      if (!t.orientation)
+        return name +
+               ": the first holder's targets need an orientation, which places the other "
+               "holders";
+    }
   }
   return "";
 }
 
 }  // namespace
 
-OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& settings) {
-  OcpSolution failed;
+dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t holder) {
+  if (holder == 0 || holder >= grasp.holders.size()) throw Error("grasp holder index out of range");
+  auto start_pose = [&](const GraspHolder& h) {
+    if (h.robot < 0 || h.robot >= static_cast<int>(problem.robots.size()))
+      throw Error("grasp holder names robot " + std::to_string(h.robot) + " of " +
+                  std::to_string(problem.robots.size()));
+    const OcpRobot& r = problem.robots[static_cast<size_t>(h.robot)];
+    dynamics::Workspace ws(*r.robot->model);
+    dynamics::forward_kinematics(*r.robot->model, ws, r.q0);
+    return dynamics::frame_placement(*r.robot->model, ws, h.frame);
+  };
+  const dynamics::SE3 Ti = start_pose(grasp.holders.front());
+  const dynamics::SE3 Tj = start_pose(grasp.holders[holder]);
+  dynamics::SE3 offset;
+  offset.R = Ti.R.transpose() * Tj.R;
+  offset.p = Ti.R.transpose() * (Tj.p - Ti.p);
+  return offset;
+}
+
+namespace {
+
+// With grasps, a joint-space blend would tear the workpiece apart: the holding robots follow
+// instead each first holder's TCP along a smooth pose blend (positions on a line, rotations on
+// the geodesic, both timed by 3 s^2 - 2 s^3), the other holders where the grasp puts them, by
+// inverse kinematics at every knot from the previous knot. Robots that hold nothing: empty.
+std::vector<Eigen::MatrixXd> track_grasps(const OcpProblem& problem, int intervals, int phases) {
+  const auto& robots = problem.robots;
+  std::vector<Eigen::MatrixXd> tracked(robots.size());
+  if (problem.grasps.empty()) return tracked;
+  struct Follower {
+    GraspHolder holder;
+    GraspHolder first;
+    dynamics::SE3 offset;
+  };
+  std::vector<Follower> followers;
+  std::vector<bool> holds(robots.size(), false);
+  for (const Grasp& g : problem.grasps) {
+    for (size_t h = 0; h < g.holders.size(); ++h) {
+      holds[static_cast<size_t>(g.holders[h].robot)] = true;
+      if (h > 0)
+        followers.push_back({g.holders[h], g.holders.front(), grasp_offset(problem, g, h)});
+    }
+  }
+  std::vector<dynamics::Workspace> ws;
+  for (const auto& r : robots) ws.emplace_back(*r.robot->model);
+  const int K = intervals * phases;
+  for (size_t r = 0; r < robots.size(); ++r)
+    if (holds[r]) {
+      tracked[r].resize(K + 1, robots[r].robot->model->nv());
+      tracked[r].row(0) = robots[r].q0.transpose();
+    }
+  IkOptions local;
+  local.restarts = 0;  // stay on the branch of the previous knot
+  for (int p = 0; p < phases; ++p) {
+    // Every own target of a holding robot, from its pose at the phase start.
+    std::vector<std::pair<size_t, FrameTarget>> from, to;
+    for (size_t r = 0; r < robots.size(); ++r) {
+      if (!holds[r]) continue;
+      const auto& model = *robots[r].robot->model;
+      dynamics::forward_kinematics(model, ws[r], tracked[r].row(p * intervals).transpose());
+      for (const auto& t : robots[r].targets)
+        if (t.waypoint == p) {
+          FrameTarget start = t;
+          start.pose = dynamics::frame_placement(model, ws[r], t.frame);
+          from.push_back({r, start});
+          to.push_back({r, t});
+        }
+    }
+    for (int k = p * intervals + 1; k <= (p + 1) * intervals; ++k) {
+      const double u = static_cast<double>(k - p * intervals) / intervals;
+      const double s = 3 * u * u - 2 * u * u * u;
+      std::vector<std::vector<FrameTarget>> at(robots.size());
+      for (size_t i = 0; i < from.size(); ++i) {
+        FrameTarget t = to[i].second;
+        const dynamics::SE3& a = from[i].second.pose;
+        t.pose.p = a.p + s * (t.pose.p - a.p);
+        const Eigen::AngleAxisd turn(a.R.transpose() * to[i].second.pose.R);
+        t.pose.R = a.R * Eigen::AngleAxisd(s * turn.angle(), turn.axis()).toRotationMatrix();
+        at[from[i].first].push_back(t);
+      }
+      for (const Follower& f : followers)
+        for (const auto& t : at[static_cast<size_t>(f.first.robot)])
+          if (t.frame == f.first.frame) {
+            FrameTarget derived = t;
+            derived.frame = f.holder.frame;
+            derived.pose.p = t.pose.p + t.pose.R * f.offset.p;
+            derived.pose.R = t.pose.R * f.offset.R;
+            at[static_cast<size_t>(f.holder.robot)].push_back(derived);
+          }
+      for (size_t r = 0; r < robots.size(); ++r) {
+        if (!holds[r]) continue;
+        const Eigen::VectorXd seed = tracked[r].row(k - 1).transpose();
+        tracked[r].row(k) =
+            (at[r].empty() ? seed : solve_ik(*robots[r].robot->model, ws[r], at[r], seed, local).q)
+                .transpose();
+      }
+    }
+  }
+  return tracked;
+}
+
+// The NLP of a problem with its guess, or null with `failed` saying why (checks, then inverse
+// kinematics of every waypoint).
+Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
+                                               const OcpSettings& settings,
+                                               std::vector<Number>& guess, OcpSolution& failed) {
+  const auto& robots = problem.robots;
   failed.status = OcpStatus::kInvalidStart;
   if (robots.empty() || settings.intervals < 2) {
     failed.message = robots.empty() ? "no robot" : "intervals must be >= 2";
-    return failed;
+    return nullptr;
   }
   int phases = 0;
   for (const auto& r : robots)
     for (const auto& t : r.targets) {
       if (t.waypoint < 0) {
         failed.message = "robot '" + r.robot->name + "': negative waypoint index";
-        return failed;
+        return nullptr;
       }
       phases = std::max(phases, t.waypoint + 1);
     }
   if (phases == 0) {
     failed.message = "no target";
-    return failed;
+    return nullptr;
+  }
+  // IK targets: each robot's own, and those that grasps derive from their first holder's.
+  std::vector<std::vector<FrameTarget>> ik_targets(robots.size());
+  for (size_t i = 0; i < robots.size(); ++i) ik_targets[i] = robots[i].targets;
+  std::vector<std::pair<int, int>> held;
+  for (size_t g = 0; g < problem.grasps.size(); ++g) {
+    failed.message = describe_grasp_problem(problem, g, held);
+    if (!failed.message.empty()) return nullptr;
+    const Grasp& grasp = problem.grasps[g];
+    const GraspHolder& first = grasp.holders.front();
+    for (size_t h = 1; h < grasp.holders.size(); ++h) {
+      const dynamics::SE3 offset = grasp_offset(problem, grasp, h);
+      for (const auto& t : robots[static_cast<size_t>(first.robot)].targets) {
+        if (t.frame != first.frame) continue;
+        FrameTarget derived = t;
+        derived.frame = grasp.holders[h].frame;
+        derived.pose.p = t.pose.p + t.pose.R * offset.p;
+        derived.pose.R = t.pose.R * offset.R;
+        ik_targets[static_cast<size_t>(grasp.holders[h].robot)].push_back(derived);
+      }
+    }
   }
   std::vector<std::vector<Eigen::VectorXd>> q_goal(robots.size());
   for (size_t i = 0; i < robots.size(); ++i) {
     const auto& r = robots[i];
-    const std::string problem = describe_start_problem(r, phases);
-    if (!problem.empty()) {
-      failed.message = problem;
-      return failed;
+    const std::string start_problem = describe_start_problem(r, ik_targets[i], phases);
+    if (!start_problem.empty()) {
+      failed.message = start_problem;
+      return nullptr;
     }
     // Each waypoint's configuration from the previous one, so the guess moves the least.
     dynamics::Workspace ws(*r.robot->model);
     Eigen::VectorXd seed = r.q0;
     for (int w = 0; w < phases; ++w) {
       std::vector<FrameTarget> at_w;
-      for (const auto& t : r.targets)
+      for (const auto& t : ik_targets[i])
         if (t.waypoint == w) at_w.push_back(t);
       const IkResult ik = solve_ik(*r.robot->model, ws, at_w, seed);
       if (!ik.converged) {
@@ -669,20 +1033,45 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
           << ik.orientation_error << " rad away)";
         failed.status = OcpStatus::kUnreachable;
         failed.message = s.str();
-        return failed;
+        return nullptr;
       }
       q_goal[i].push_back(ik.q);
       seed = ik.q;
     }
   }
 
-  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = new IntTrapezoidalNlp(robots, settings, q_goal);
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = new IntTrapezoidalNlp(
+      problem, settings, q_goal, track_grasps(problem, settings.intervals, phases));
+  guess = nlp->guess();
+  failed.message = nlp->start_collision(guess.data());
+  if (!failed.message.empty()) return nullptr;
+  return nlp;
+}
+
+}  // namespace
+
+Ipopt::SmartPtr<Ipopt::TNLP> make_ocp_nlp(const OcpProblem& problem, const OcpSettings& settings,
+                                          std::vector<double>& guess, std::string& error) {
+  OcpSolution failed;
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = prepare_nlp(problem, settings, guess, failed);
+  error = failed.message;
+  if (!Ipopt::IsValid(nlp)) return nullptr;
+  nlp->set_active(nlp->close_pairs(guess.data(), std::numeric_limits<double>::infinity()));
+  return nlp;
+}
+
+OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
+  OcpSolution failed;
+  std::vector<Number> guess;
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = prepare_nlp(problem, settings, guess, failed);
+  if (!Ipopt::IsValid(nlp)) return failed;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetIntegerValue("print_level", settings.print_level);
   app->Options()->SetNumericValue("tol", settings.tolerance);
   app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
   app->Options()->SetNumericValue("mu_init", settings.barrier_init);
+  app->Options()->SetIntegerValue("mumps_pivot_order", settings.mumps_pivot_order);
   app->Options()->SetStringValue("hessian_approximation",
                                  settings.exact_hessian ? "exact" : "limited-memory");
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
@@ -694,7 +1083,6 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
   // pair the solution brings close and solve again from there, until no pair is missing.
   const auto start = std::chrono::steady_clock::now();
   using Row = IntTrapezoidalNlp::CollisionRow;
-  const std::vector<Number> guess = nlp->guess();
   std::vector<Row> active = nlp->close_pairs(guess.data(), settings.screening_distance);
   Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
   int iterations = 0, rounds = 0;
@@ -717,6 +1105,7 @@ OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& se
     nlp->x_start = nlp->x_solution;
   }
   OcpSolution solution = nlp->solution;
+  solution.guess = std::make_shared<const OcpSolution>(nlp->trajectory(guess.data()));
   solution.solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   solution.ipopt_status = static_cast<int>(status);

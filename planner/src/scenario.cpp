@@ -56,6 +56,43 @@ FrameTarget load_target(const YamlField& field, const description::RobotDescript
   return t;
 }
 
+// holders: [{robot: NAME, frame: TCP}, ...], mass (kg), form: rigid | paper.
+Grasp load_grasp(const YamlField& field, const OcpProblem& problem) {
+  field.allow_keys({"holders", "mass", "form"});
+  Grasp grasp;
+  const YamlField holders = field["holders"];
+  if (holders.size() < 2) holders.fail("a grasp needs at least two holders");
+  for (size_t h = 0; h < holders.size(); ++h) {
+    const YamlField holder = holders.at(h);
+    holder.allow_keys({"robot", "frame"});
+    const std::string name = holder["robot"].as_string();
+    int robot = -1;
+    for (size_t r = 0; r < problem.robots.size(); ++r)
+      if (problem.robots[r].robot->name == name) {
+        if (robot >= 0) holder["robot"].fail("more than one robot is named '" + name + "'");
+        robot = static_cast<int>(r);
+      }
+    if (robot < 0) holder["robot"].fail("no robot of the scenario is named '" + name + "'");
+    const auto& description = *problem.robots[static_cast<size_t>(robot)].robot;
+    const std::string frame = holder["frame"].as_string();
+    bool is_tcp = false;
+    for (int f : description.tcp_frames) is_tcp |= description.model->frame(f).name == frame;
+    if (!is_tcp) holder["frame"].fail("'" + frame + "' is not a TCP frame of robot '" + name + "'");
+    grasp.holders.push_back({robot, description.model->frame_id(frame)});
+  }
+  if (auto v = field.optional("mass")) grasp.mass = v->as_double(0.0, 1e4);
+  if (auto v = field.optional("form")) {
+    const std::string form = v->as_string();
+    if (form == "rigid")
+      grasp.form = GraspForm::kRigid;
+    else if (form == "paper")
+      grasp.form = GraspForm::kPaper;
+    else
+      v->fail("'" + form + "': expected rigid or paper (the paper's eq. 16 and 17)");
+  }
+  return grasp;
+}
+
 void load_settings(const YamlField& f, OcpSettings& s) {
   f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
                 "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
@@ -90,7 +127,7 @@ void load_settings(const YamlField& f, OcpSettings& s) {
 
 Scenario load_scenario(const std::string& file) {
   const YamlField root = YamlField::load_file(file);
-  root.allow_keys({"name", "robots", "ocp"});
+  root.allow_keys({"name", "robots", "grasps", "ocp"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = root["name"].as_string();
@@ -110,19 +147,22 @@ Scenario load_scenario(const std::string& file) {
     OcpRobot entry;
     entry.robot = &robot;
     entry.q0 = load_start(r["start"], robot);
-    // Waypoints in order, each the poses of one or more of the robot's TCPs.
-    const YamlField waypoints = r["waypoints"];
-    if (waypoints.size() == 0) waypoints.fail("at least one waypoint is needed");
-    for (size_t w = 0; w < waypoints.size(); ++w) {
-      const YamlField poses = waypoints.at(w);
+    // Waypoints in order, each the poses of one or more of the robot's TCPs. A robot whose TCPs
+    // follow a grasp's first holder has none of its own.
+    const auto waypoints = r.optional("waypoints");
+    for (size_t w = 0; waypoints && w < waypoints->size(); ++w) {
+      const YamlField poses = waypoints->at(w);
       if (poses.size() == 0) poses.fail("a waypoint needs at least one TCP pose");
       for (size_t t = 0; t < poses.size(); ++t) {
         entry.targets.push_back(load_target(poses.at(t), robot));
         entry.targets.back().waypoint = static_cast<int>(w);
       }
     }
-    scenario.problem.push_back(std::move(entry));
+    scenario.problem.robots.push_back(std::move(entry));
   }
+  if (const auto grasps = root.optional("grasps"))
+    for (size_t g = 0; g < grasps->size(); ++g)
+      scenario.problem.grasps.push_back(load_grasp(grasps->at(g), scenario.problem));
   if (const auto ocp = root.optional("ocp")) load_settings(*ocp, scenario.settings);
   return scenario;
 }

@@ -38,8 +38,8 @@ std::string at_time(const std::string& what, double t) {
 }
 }  // namespace
 
-Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solution,
-                    int resample) {
+Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample) {
+  const auto& robots = problem.robots;
   Verification v;
   v.max_bound_violation = -std::numeric_limits<double>::infinity();
   v.min_collision_distance = std::numeric_limits<double>::infinity();
@@ -50,7 +50,23 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solu
     const auto& robot = *robots[r].robot;
     const auto& model = *robot.model;
     dynamics::Workspace ws(model);
-    Eigen::VectorXd q, qd, qdd, gradient(model.nv()), tau_per_kg(model.nv());
+    Eigen::VectorXd q, qd, qdd, gradient(model.nv()), tau_per_kg(model.nv()), tau_load;
+    // Where a workpiece's weight acts: the robot's grasp holders with their share of their
+    // grasp's weight, or without grasps every TCP of the robot with an equal share (a payload
+    // the robot carries alone).
+    struct Holder {
+      int frame;
+      double share;  ///< of the workpiece's weight
+      double mass;   ///< kg, the workpiece's
+    };
+    std::vector<Holder> holders;
+    for (const auto& grasp : problem.grasps)
+      for (const auto& h : grasp.holders)
+        if (h.robot == static_cast<int>(r))
+          holders.push_back({h.frame, 1.0 / static_cast<double>(grasp.holders.size()), grasp.mass});
+    if (problem.grasps.empty())
+      for (int f : robot.tcp_frames)
+        holders.push_back({f, 1.0 / static_cast<double>(robot.tcp_frames.size()), 0.0});
     const size_t first_tcp = v.tcp_path_lengths.size();
     v.tcp_path_lengths.resize(first_tcp + robot.tcp_frames.size(), 0.0);
     std::vector<Eigen::Vector3d> previous(robot.tcp_frames.size());
@@ -70,20 +86,24 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solu
           }
       }
       const Eigen::VectorXd tau = dynamics::rnea(model, ws, q, qd, qdd);
+      // A workpiece's weight at the holders adds torques linear in its mass: tau + m tau_per_kg.
+      // The torque ratio counts the workpieces' actual weight (the paper's wrench, Sec. V B).
+      tau_per_kg.setZero();
+      tau_load = tau;
+      for (const Holder& h : holders) {
+        const auto& J = dynamics::frame_jacobian(model, ws, h.frame,
+                                                 dynamics::ReferenceFrame::kLocalWorldAligned);
+        tau_per_kg -= J.topRows<3>().transpose() * (h.share * model.gravity());
+        tau_load -= J.topRows<3>().transpose() * (h.share * h.mass * model.gravity());
+      }
       for (int j = 0; j < model.nv(); ++j) {
-        const double ratio = std::abs(tau[j]) / model.joint(j).effort_limit;
+        const double ratio = std::abs(tau_load[j]) / model.joint(j).effort_limit;
         if (ratio > v.max_torque_ratio) {
           v.max_torque_ratio = ratio;
           v.torque_where = at_time(robot.name + " joint " + model.joint(j).name, t);
         }
       }
-      // A payload's weight at the TCPs adds torques linear in its mass: tau + m tau_per_kg.
-      tau_per_kg.setZero();
       for (size_t c = 0; c < robot.tcp_frames.size(); ++c) {
-        const auto& J = dynamics::frame_jacobian(model, ws, robot.tcp_frames[c],
-                                                 dynamics::ReferenceFrame::kLocalWorldAligned);
-        const Eigen::Vector3d weight_per_kg = model.gravity() / robot.tcp_frames.size();
-        tau_per_kg -= J.topRows<3>().transpose() * weight_per_kg;
         const Eigen::Vector3d p = dynamics::frame_placement(model, ws, robot.tcp_frames[c]).p;
         if (i > 0) v.tcp_path_lengths[first_tcp + c] += (p - previous[c]).norm();
         previous[c] = p;
@@ -125,25 +145,31 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solu
             std::max(v.terminal_orientation_error, rotation_error(T.R, target.pose.R).norm());
     }
   }
-  // Inter-robot pairs: both robots at the same time sample.
-  for (size_t ra = 0; ra < robots.size(); ++ra)
-    for (size_t rb = ra + 1; rb < robots.size(); ++rb) {
-      const auto& A = *robots[ra].robot;
-      const auto& B = *robots[rb].robot;
-      dynamics::Workspace wa(*A.model), wb(*B.model);
-      Eigen::VectorXd q, qd, qdd, ga(A.model->nv()), gb(B.model->nv());
-      for (int i = 0; i <= samples; ++i) {
-        const double t = solution.t_opt * i / samples;
-        interpolate(solution, ra, t, q, qd, qdd);
-        dynamics::forward_kinematics(*A.model, wa, q);
-        interpolate(solution, rb, t, q, qd, qdd);
-        dynamics::forward_kinematics(*B.model, wb, q);
+  // Inter-robot pairs and grasps: every robot at the same time sample.
+  std::vector<dynamics::Workspace> ws;
+  for (const auto& r : robots) ws.emplace_back(*r.robot->model);
+  std::vector<dynamics::SE3> offsets;
+  for (const auto& grasp : problem.grasps)
+    for (size_t h = 1; h < grasp.holders.size(); ++h)
+      offsets.push_back(grasp_offset(problem, grasp, h));
+  Eigen::VectorXd q, qd, qdd;
+  for (int i = 0; i <= samples && (robots.size() > 1 || !offsets.empty()); ++i) {
+    const double t = solution.t_opt * i / samples;
+    for (size_t r = 0; r < robots.size(); ++r) {
+      interpolate(solution, r, t, q, qd, qdd);
+      dynamics::forward_kinematics(*robots[r].robot->model, ws[r], q);
+    }
+    for (size_t ra = 0; ra < robots.size(); ++ra)
+      for (size_t rb = ra + 1; rb < robots.size(); ++rb) {
+        const auto& A = *robots[ra].robot;
+        const auto& B = *robots[rb].robot;
+        Eigen::VectorXd ga(A.model->nv()), gb(B.model->nv());
         for (const auto& GA : A.collision.inter_robot_groups)
           for (const auto& GB : B.collision.inter_robot_groups)
             for (int sa = 0; sa < static_cast<int>(GA.spheres.size()); ++sa)
               for (int sb = 0; sb < static_cast<int>(GB.spheres.size()); ++sb) {
-                const double d = dynamics::sphere_distance(*A.model, wa, {&GA, sa}, *B.model, wb,
-                                                           {&GB, sb}, ga, gb);
+                const double d = dynamics::sphere_distance(*A.model, ws[ra], {&GA, sa}, *B.model,
+                                                           ws[rb], {&GB, sb}, ga, gb);
                 if (d < v.min_collision_distance) {
                   v.min_collision_distance = d;
                   v.collision_where =
@@ -151,7 +177,31 @@ Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solu
                 }
               }
       }
+    // Each holder against the first, in the first's TCP frame (rigid) or by distance (paper).
+    size_t link = 0;
+    for (size_t g = 0; g < problem.grasps.size(); ++g) {
+      const auto& grasp = problem.grasps[g];
+      const auto& first = grasp.holders.front();
+      const auto ri = static_cast<size_t>(first.robot);
+      const dynamics::SE3 Ti =
+          dynamics::frame_placement(*robots[ri].robot->model, ws[ri], first.frame);
+      for (size_t h = 1; h < grasp.holders.size(); ++h, ++link) {
+        const auto rj = static_cast<size_t>(grasp.holders[h].robot);
+        const dynamics::SE3 Tj =
+            dynamics::frame_placement(*robots[rj].robot->model, ws[rj], grasp.holders[h].frame);
+        const dynamics::SE3& offset = offsets[link];
+        const double position = grasp.form == GraspForm::kRigid
+                                    ? (Ti.R.transpose() * (Tj.p - Ti.p) - offset.p).norm()
+                                    : std::abs((Tj.p - Ti.p).norm() - offset.p.norm());
+        const double angle = rotation_error(Ti.R.transpose() * Tj.R, offset.R).norm();
+        if (position > v.max_grasp_position_error || angle > v.max_grasp_orientation_error) {
+          v.max_grasp_position_error = std::max(v.max_grasp_position_error, position);
+          v.max_grasp_orientation_error = std::max(v.max_grasp_orientation_error, angle);
+          v.grasp_where = at_time("grasp " + std::to_string(g) + " holder " + std::to_string(h), t);
+        }
+      }
     }
+  }
   return v;
 }
 

@@ -1,4 +1,5 @@
-tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_verification.cpp
+tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_ocp_nlp.cpp
+  test_verification.cpp
   test_scenario.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner)
 
@@ -20,3 +21,7 @@ add_test(NAME planner.cli_solve_two_robots
   COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml)
 set_tests_properties(planner.cli_solve_two_robots PROPERTIES
   PASS_REGULAR_EXPRESSION "solved.*verification at 401 samples")
+add_test(NAME planner.cli_solve_cooperative_panel
+  COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/cooperative_panel.yaml
+    ${CMAKE_CURRENT_BINARY_DIR}/cooperative_panel.json)

@@ -1,5 +1,6 @@
 """`tandem solve --json`: the file parses, holds every number that defines the problem, and its
-result is consistent with itself (knot times, trajectory sizes, rest at both ends, start = q0).
+result is consistent with itself (knot times, trajectory sizes, rest at both ends, start = q0), and
+the initial guess and grasps are there for another solver to start from the same point.
 Usage: check_solve_json.py TANDEM SCENARIO OUT.json"""
 import json
 import subprocess
@@ -8,7 +9,7 @@ import sys
 tandem, scenario, out = sys.argv[1:4]
 subprocess.run([tandem, "solve", scenario, "--json", out], check=True, capture_output=True)
 d = json.load(open(out))
-for key in ("scenario", "gravity", "settings", "robots", "result"):
+for key in ("scenario", "gravity", "settings", "robots", "grasps", "initial_guess", "result"):
     assert key in d, f"missing {key}"
 r = d["result"]
 assert r["status"] == "solved", r
@@ -22,6 +23,14 @@ for i, robot in enumerate(d["robots"]):
     assert len(q) == n + 1 and all(len(row) == nv for row in q)
     assert max(abs(a - b) for a, b in zip(q[0], robot["q0"])) < 1e-12
     assert max(abs(v) for v in qd[0] + qd[-1]) < 1e-12
-    assert robot["targets"] and robot["self_groups"] and robot["self_pairs"]
+    assert robot["self_groups"] and robot["self_pairs"]
+    guess = d["initial_guess"]["q"][i]
+    assert len(guess) == n + 1 and max(abs(a - b) for a, b in zip(guess[0], robot["q0"])) < 1e-12
+# A robot without targets of its own follows a grasp's first holder.
+held = {(h["robot"]) for g in d["grasps"] for h in g["holders"][1:]}
+assert all(robot["targets"] or i in held for i, robot in enumerate(d["robots"]))
+for g in d["grasps"]:
+    assert len(g["relative"]) == len(g["holders"]) - 1
+    assert r["verification"]["max_grasp_position_error"] < 1e-3
 assert r["verification"]["min_collision_distance"] > 0
 print("1 passed, 0 failed")

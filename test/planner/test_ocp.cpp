@@ -26,7 +26,7 @@ TEST(Ocp, BangBangRestToRest) {
     settings.tolerance = 1e-10;
     settings.intervals = intervals;
     const OcpSolution s = solve_ocp(
-        {{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}}, settings);
+        {{{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}}, {}}, settings);
     EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
     EXPECT_NEAR(s.q[0](intervals, 0), d, 1e-8);
     return s.t_opt;
@@ -57,7 +57,8 @@ TEST(Ocp, WaypointsArePassedInTurn) {
     settings.intervals = 100;
     const int tcp = robot.tcp_frames[0];
     const OcpSolution s = solve_ocp(
-        {{&robot, Eigen::VectorXd::Zero(1), {{tcp, a, false, 0}, {tcp, b, false, 1}}}}, settings);
+        {{{&robot, Eigen::VectorXd::Zero(1), {{tcp, a, false, 0}, {tcp, b, false, 1}}}}, {}},
+        settings);
     EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
     EXPECT_EQ(s.phase_durations.size(), 2);
     EXPECT_EQ(s.times.size(), 2 * settings.intervals + 1);
@@ -80,7 +81,7 @@ TEST(Ocp, SelfCollisionSpheresAreAvoided) {
   // The straight-line initial guess passes through the pillar, a little off its centre (on the
   // centre the distance gradient has no sideways component to start from).
   const OcpRobot problem{&robot, Eigen::Vector2d(0.0, 0.0), {{robot.tcp_frames[0], goal, false}}};
-  const OcpSolution s = solve_ocp({problem}, settings);
+  const OcpSolution s = solve_ocp({{problem}, {}}, settings);
   ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
   double closest = 1e9;
   for (int k = 0; k <= settings.intervals; ++k) {
@@ -96,7 +97,7 @@ TEST(Ocp, SelfCollisionSpheresAreAvoided) {
   // Screening (the default) answers the full problem: with every pair at every knot in the NLP
   // the optimum is the same.
   settings.screening_distance = 1e9;
-  const OcpSolution all = solve_ocp({problem}, settings);
+  const OcpSolution all = solve_ocp({{problem}, {}}, settings);
   ASSERT_EQ(all.status, OcpStatus::kSolved) << all.message;
   EXPECT_EQ(all.collision_rows, settings.intervals);
   EXPECT_LT(s.collision_rows, all.collision_rows);
@@ -111,9 +112,10 @@ TEST(Ocp, InterRobotSpheresAreAvoided) {
   goal_two.p = {0.0, 0.05, 0.0};
   OcpSettings settings;
   settings.cost = Cost::kTime;
-  const std::vector<OcpRobot> problem = {
-      {&one, Eigen::Vector2d(0.0, 0.0), {{one.tcp_frames[0], goal_one, false}}},
-      {&two, Eigen::Vector2d(2.0, 0.05), {{two.tcp_frames[0], goal_two, false}}}};
+  const OcpProblem problem{
+      {{&one, Eigen::Vector2d(0.0, 0.0), {{one.tcp_frames[0], goal_one, false}}},
+       {&two, Eigen::Vector2d(2.0, 0.05), {{two.tcp_frames[0], goal_two, false}}}},
+      {}};
   const OcpSolution s = solve_ocp(problem, settings);
   ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
   EXPECT_GT(s.collision_rows, 0);
@@ -150,7 +152,7 @@ TEST(Ocp, RobotAReachIsFeasibleAndMeetsItsTargets) {
   const dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
 
   OcpSettings settings;
-  const OcpSolution s = solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+  const OcpSolution s = solve_ocp({{{&robot, *robot.home, {{tcp, goal}}}}, {}}, settings);
   ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
   EXPECT_GT(s.t_opt, 0.1);
   const int N = settings.intervals;
@@ -205,9 +207,9 @@ TEST(Ocp, ExactHessianAndQuasiNewtonAgree) {
   OcpSettings settings;
   settings.tolerance = 1e-8;
   settings.exact_hessian = true;
-  const OcpSolution exact = solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+  const OcpSolution exact = solve_ocp({{{&robot, *robot.home, {{tcp, goal}}}}, {}}, settings);
   settings.exact_hessian = false;
-  const OcpSolution lbfgs = solve_ocp({{&robot, *robot.home, {{tcp, goal}}}}, settings);
+  const OcpSolution lbfgs = solve_ocp({{{&robot, *robot.home, {{tcp, goal}}}}, {}}, settings);
   ASSERT_EQ(exact.status, OcpStatus::kSolved) << exact.message;
   ASSERT_EQ(lbfgs.status, OcpStatus::kSolved) << lbfgs.message;
   EXPECT_NEAR(exact.t_opt, lbfgs.t_opt, 1e-5);
@@ -217,13 +219,14 @@ TEST(Ocp, UnreachableAndInvalidStartAreReportedBeforeSolving) {
   const auto robot = test::robot("robot_a");
   dynamics::SE3 far;
   far.p = {0.0, 0.0, 4.0};
-  const OcpSolution unreachable = solve_ocp({{&robot, *robot.home, {{robot.tcp_frames[0], far}}}});
+  const OcpSolution unreachable =
+      solve_ocp({{{&robot, *robot.home, {{robot.tcp_frames[0], far}}}}, {}});
   EXPECT_EQ(unreachable.status, OcpStatus::kUnreachable);
   EXPECT_NE(unreachable.message.find("out of reach"), std::string::npos) << unreachable.message;
 
   Eigen::VectorXd bad = *robot.home;
   bad[robot.model->joint_id("lift")] = 0.9;  // beyond the 0.6 m stroke
-  const OcpSolution invalid = solve_ocp({{&robot, bad, {{robot.tcp_frames[0], far}}}});
+  const OcpSolution invalid = solve_ocp({{{&robot, bad, {{robot.tcp_frames[0], far}}}}, {}});
   EXPECT_EQ(invalid.status, OcpStatus::kInvalidStart);
   EXPECT_NE(invalid.message.find("joint 'lift'"), std::string::npos) << invalid.message;
 }

@@ -19,10 +19,10 @@ const std::string kScenarios = std::string(TANDEM_SOURCE_DIR) + "/config/scenari
 TEST(Scenario, PointToPointLoadsAndSolves) {
   const Scenario s = load_scenario(kScenarios + "robot_a_point_to_point.yaml");
   EXPECT_EQ(s.name, "robot_a_point_to_point");
-  ASSERT_EQ(s.problem.size(), 1u);
-  EXPECT_EQ(s.problem[0].robot->name, "robot_a");
-  ASSERT_EQ(s.problem[0].targets.size(), 1u);
-  EXPECT_TRUE(s.problem[0].targets[0].orientation);
+  ASSERT_EQ(s.problem.robots.size(), 1u);
+  EXPECT_EQ(s.problem.robots[0].robot->name, "robot_a");
+  ASSERT_EQ(s.problem.robots[0].targets.size(), 1u);
+  EXPECT_TRUE(s.problem.robots[0].targets[0].orientation);
   EXPECT_EQ(s.settings.intervals, 40);
   EXPECT_EQ(s.settings.cost, Cost::kTimeAndEffort);
   const OcpSolution solution = solve_ocp(s.problem, s.settings);
@@ -78,8 +78,35 @@ TEST(Scenario, Errors) {
                "field 'robots[0].start': expected 'home' or a map");
   expect_error([](YAML::Node& d) { d["robots"][0]["description"] = "/nonexistent.yaml"; },
                "field 'robots[0].description'");
-  expect_error([](YAML::Node& d) { d["robots"][0].remove("waypoints"); },
-               "missing required key 'waypoints'");
+  const auto grasp = [](const char* robot, const char* frame) {
+    YAML::Node g;
+    YAML::Node first, second;
+    first["robot"] = "robot_a";
+    first["frame"] = "tool0_a";
+    second["robot"] = robot;
+    second["frame"] = frame;
+    g["holders"].push_back(first);
+    g["holders"].push_back(second);
+    return g;
+  };
+  expect_error([&](YAML::Node& d) { d["grasps"].push_back(grasp("robot_c", "tool0_a")); },
+               "field 'grasps[0].holders[1].robot': no robot of the scenario is named 'robot_c'");
+  expect_error([&](YAML::Node& d) { d["grasps"].push_back(grasp("robot_a", "wrist_3_link")); },
+               "field 'grasps[0].holders[1].frame': 'wrist_3_link' is not a TCP frame");
+  expect_error(
+      [&](YAML::Node& d) {
+        YAML::Node g = grasp("robot_a", "tool0_a");
+        g["form"] = "glued";
+        d["grasps"].push_back(g);
+      },
+      "field 'grasps[0].form': 'glued': expected rigid or paper");
+  expect_error(
+      [&](YAML::Node& d) {
+        YAML::Node g = grasp("robot_a", "tool0_a");
+        g["holders"].remove(1);
+        d["grasps"].push_back(g);
+      },
+      "field 'grasps[0].holders': a grasp needs at least two holders");
 }
 
 }  // namespace

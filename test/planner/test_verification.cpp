@@ -18,7 +18,7 @@ TEST(Verification, RobotAReach) {
   const int tcp = robot.tcp_frames[0];
   const dynamics::SE3 goal = test::reach_from_home(robot, Eigen::Vector3d(0.3, -0.2, -0.1), 0.0);
   dynamics::forward_kinematics(model, ws, *robot.home);
-  const std::vector<OcpRobot> problem = {{&robot, *robot.home, {{tcp, goal}}}};
+  const OcpProblem problem{{{&robot, *robot.home, {{tcp, goal}}}}, {}};
   OcpSettings settings;
   const OcpSolution s = solve_ocp(problem, settings);
   ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
@@ -78,8 +78,8 @@ TEST(Verification, FindsCollisionsBetweenKnots) {
   goal.p = {2.0, 0.0, 0.0};
   OcpSettings settings;
   settings.intervals = 1;
-  const std::vector<OcpRobot> problem = {
-      {&robot, Eigen::Vector2d(0.0, 0.0), {{robot.tcp_frames[0], goal, false}}}};
+  const OcpProblem problem{
+      {{&robot, Eigen::Vector2d(0.0, 0.0), {{robot.tcp_frames[0], goal, false}}}}, {}};
   OcpSolution s;
   s.t_opt = 2.0;
   s.times = Eigen::Vector2d(0.0, 2.0);

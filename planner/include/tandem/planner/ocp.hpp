@@ -1,10 +1,11 @@
 #pragma once
 // The paper's time-optimal OCP (eq. 12-17) for the integrator-chain model (INT, eq. 10: u = qdd),
 // transcribed by trapezoidal direct collocation with a free final time, solved by Ipopt with an
-// exact sparse constraint Jacobian. This first transcription covers one phase per robot ending at
-// terminal TCP poses with zero velocity, within the URDF position and velocity limits and the
-// robot YAML's acceleration limits; collisions, cooperation, Hermite-Simpson, FD and multiple
-// shooting build on it.
+// exact sparse constraint Jacobian and Lagrangian Hessian: phases ending at TCP poses, rest at
+// the end, the URDF position and velocity limits and the robot YAML's acceleration limits,
+// sphere collisions (self and inter-robot) and cooperative grasps. Hermite-Simpson, FD and
+// multiple shooting build on it.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,39 @@ struct OcpRobot {
   std::vector<FrameTarget> targets;  ///< TCP poses, by waypoint
 };
 
+/// How a grasp couples its holders' TCPs at every knot.
+enum class GraspForm {
+  /// Every other holder's TCP stays fixed in the first holder's TCP frame, position and
+  /// orientation: a rigid workpiece. The default: the paper's form lets the grip line turn in
+  /// the grippers (45-49 degrees measured, ../shared/formulation-notes.md) at the same t_opt.
+  kRigid,
+  /// The paper's (16) constant TCP distance and (17) constant relative orientation.
+  kPaper,
+};
+
+struct GraspHolder {
+  int robot = 0;   ///< index into OcpProblem::robots
+  int frame = -1;  ///< the TCP frame of that robot
+};
+
+/// TCPs that hold one workpiece from the start on: their relative poses at the start (q0) are
+/// kept at every knot. Targets are given for the first holder only (with orientation); the
+/// others' follow from the grasp, and their IK targets are derived for the initial guess.
+struct Grasp {
+  std::vector<GraspHolder> holders;  ///< at least two; the constraints relate each to the first
+  double mass = 0.0;  ///< kg; its weight is shared equally by the holders in verification
+  GraspForm form = GraspForm::kRigid;
+};
+
+struct OcpProblem {
+  std::vector<OcpRobot> robots;
+  std::vector<Grasp> grasps;
+};
+
+/// The pose of grasp holder `holder` (>= 1) in the first holder's TCP frame with every robot at
+/// its start: what the grasp keeps. Throws tandem::Error for bad indices.
+dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t holder);
+
 struct OcpSettings {
   int intervals = 40;  ///< N per phase: P phases have P N + 1 knots
   Cost cost = Cost::kTimeAndEffort;
@@ -39,6 +73,11 @@ struct OcpSettings {
   /// it away first. Measured: robot A point-to-point 136 -> 67 ms, waypoints 1112 -> 486 ms,
   /// two robots 1824 -> 825 ms, t_opt equal to 1e-5 relative.
   double barrier_init = 1e-3;
+  /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 6 = QAMD. Measured against
+  /// Ipopt's automatic choice (7, which picks METIS here): cooperative panel 150 -> 60 ms per
+  /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
+  /// iterations and t_opt (PORD, 4, was slower on all but the panel).
+  int mumps_pivot_order = 6;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
   int print_level = 0;           ///< Ipopt's, 0 = silent
   /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation.
@@ -71,10 +110,14 @@ struct OcpSolution {
   Eigen::VectorXd times;            ///< knot times from 0 to t_opt, size P N + 1
   /// Per robot, (P N + 1) x nq: positions, velocities, accelerations at the knots.
   std::vector<Eigen::MatrixXd> q, qd, qdd;
+  /// The initial guess Ipopt started from (phase_durations, q, qd, qdd filled; no status), so
+  /// that another solver can start from the same point.
+  std::shared_ptr<const OcpSolution> guess;
 };
 
-/// Solves the OCP. Bad input (sizes, a start outside the limits) gives status kInvalidStart, a
-/// target that inverse kinematics cannot reach kUnreachable, both before Ipopt runs.
-OcpSolution solve_ocp(const std::vector<OcpRobot>& robots, const OcpSettings& settings = {});
+/// Solves the OCP. Bad input (sizes, a start outside the limits or in collision, a bad grasp)
+/// gives status kInvalidStart, a target that inverse kinematics cannot reach kUnreachable, both
+/// before Ipopt runs.
+OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings = {});
 
 }  // namespace tandem::planner

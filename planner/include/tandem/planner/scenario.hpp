@@ -1,7 +1,7 @@
 #pragma once
 // A problem described in a scenario YAML (config/scenarios/): the robots (robot YAML, start
-// state), their target TCP poses and the OCP settings. Every field is validated; errors name the
-// file and the field.
+// state), their target TCP poses, the grasps (TCPs holding one workpiece) and the OCP settings.
+// Every field is validated; errors name the file and the field.
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,7 +15,7 @@ struct Scenario {
   std::string name;
   std::string file;
   std::vector<std::unique_ptr<description::RobotDescription>> robots;  ///< owned, stable
-  std::vector<OcpRobot> problem;                                       ///< refers to `robots`
+  OcpProblem problem;                                                  ///< refers to `robots`
   OcpSettings settings;
 };
 

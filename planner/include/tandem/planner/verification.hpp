@@ -17,10 +17,12 @@ struct Verification {
   double min_collision_distance = 0;  ///< smallest sphere-surface distance, m: self pairs of
                                       ///< each robot and inter-robot pairs
   std::string collision_where;        ///< "robot_a wrist/platform at t = 0.20 s"
-  double max_torque_ratio = 0.0;      ///< max |tau| / effort limit over joints and samples
+  double max_torque_ratio = 0.0;      ///< max |tau| / effort limit over joints and samples, the
+                                      ///< workpieces' weight included
   std::string torque_where;
   /// Largest workpiece mass (kg) the motion could carry within the effort limits, its weight
-  /// shared equally by the robot's TCPs (the paper's payload figure); infinity if unbounded.
+  /// shared equally by the holders of a grasp, or without grasps by each robot's TCPs (the
+  /// paper's payload figure); infinity if unbounded.
   double max_payload = 0.0;
   std::string payload_where;  ///< the joint and time that limit it
   /// Length of every TCP's path (robots in order, each robot's TCPs in order), m: how much the
@@ -29,12 +31,17 @@ struct Verification {
   /// Worst over the targets, each at the knot that ends its phase: m and rad.
   double terminal_position_error = 0.0;
   double terminal_orientation_error = 0.0;
+  /// Cooperative error: worst over grasp holders and samples of the drift from the grasp's
+  /// relative pose (position in the first holder's frame, m, or distance for the paper's form;
+  /// relative rotation, rad).
+  double max_grasp_position_error = 0.0;
+  double max_grasp_orientation_error = 0.0;
+  std::string grasp_where;
   int samples = 0;  ///< time samples checked
 };
 
 /// Verifies `solution` of the problem `robots` at `resample` points per interval.
-Verification verify(const std::vector<OcpRobot>& robots, const OcpSolution& solution,
-                    int resample = 10);
+Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample = 10);
 
 /// The transcription's interpolant at time t (s, within [0, t_opt]): positions, velocities and
 /// accelerations of robot r. Accelerations are linear between knots, velocities their

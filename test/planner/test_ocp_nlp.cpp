@@ -1,0 +1,149 @@
+// Every derivative Ipopt is given, against central finite differences of the functions, through
+// the TNLP interface itself: the cost gradient, the constraint Jacobian and the Lagrangian
+// Hessian, on small problems that hold every constraint family (defects, targets with
+// orientation, grasps of both forms, self and inter-robot collisions).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "tandem/planner/ocp_nlp.hpp"
+#include "tandem/planner/scenario.hpp"
+
+namespace tandem::planner {
+namespace {
+
+using Ipopt::Index;
+
+struct Sparse {
+  std::vector<Index> rows, cols;
+  std::vector<double> values;
+};
+
+void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
+  Index n, m, nnz_j, nnz_h;
+  Ipopt::TNLP::IndexStyleEnum style;
+  ASSERT_TRUE(nlp.get_nlp_info(n, m, nnz_j, nnz_h, style));
+  ASSERT_EQ(static_cast<Index>(x.size()), n);
+  std::mt19937 rng(61);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Off the guess's symmetric points, and inside the bounds' interior where it can be.
+  for (double& v : x) v += 1e-3 * u(rng);
+  std::vector<double> lambda(static_cast<size_t>(m));
+  for (double& l : lambda) l = u(rng);
+  const double obj_factor = 0.7;
+
+  auto g = [&](const std::vector<double>& at) {
+    std::vector<double> out(static_cast<size_t>(m));
+    EXPECT_TRUE(nlp.eval_g(n, at.data(), true, m, out.data()));
+    return out;
+  };
+  auto f = [&](const std::vector<double>& at) {
+    double out = 0.0;
+    EXPECT_TRUE(nlp.eval_f(n, at.data(), true, out));
+    return out;
+  };
+  auto jacobian = [&](const std::vector<double>& at) {
+    Sparse J;
+    J.rows.resize(static_cast<size_t>(nnz_j));
+    J.cols.resize(static_cast<size_t>(nnz_j));
+    J.values.resize(static_cast<size_t>(nnz_j));
+    EXPECT_TRUE(nlp.eval_jac_g(n, nullptr, true, m, nnz_j, J.rows.data(), J.cols.data(), nullptr));
+    EXPECT_TRUE(nlp.eval_jac_g(n, at.data(), true, m, nnz_j, nullptr, nullptr, J.values.data()));
+    return J;
+  };
+  // Gradient of the Lagrangian obj_factor f + lambda . g, from the analytic derivatives.
+  auto lagrangian_gradient = [&](const std::vector<double>& at) {
+    std::vector<double> grad(static_cast<size_t>(n));
+    EXPECT_TRUE(nlp.eval_grad_f(n, at.data(), true, grad.data()));
+    for (double& v : grad) v *= obj_factor;
+    const Sparse J = jacobian(at);
+    for (size_t e = 0; e < J.values.size(); ++e)
+      grad[static_cast<size_t>(J.cols[e])] += lambda[static_cast<size_t>(J.rows[e])] * J.values[e];
+    return grad;
+  };
+
+  // Dense copies (duplicates summed, as Ipopt does).
+  const Sparse J = jacobian(x);
+  Eigen::MatrixXd Jd = Eigen::MatrixXd::Zero(m, n);
+  for (size_t e = 0; e < J.values.size(); ++e) Jd(J.rows[e], J.cols[e]) += J.values[e];
+  Sparse H;
+  H.rows.resize(static_cast<size_t>(nnz_h));
+  H.cols.resize(static_cast<size_t>(nnz_h));
+  H.values.resize(static_cast<size_t>(nnz_h));
+  ASSERT_TRUE(nlp.eval_h(n, nullptr, true, obj_factor, m, lambda.data(), true, nnz_h, H.rows.data(),
+                         H.cols.data(), nullptr));
+  ASSERT_TRUE(nlp.eval_h(n, x.data(), true, obj_factor, m, lambda.data(), true, nnz_h, nullptr,
+                         nullptr, H.values.data()));
+  Eigen::MatrixXd Hd = Eigen::MatrixXd::Zero(n, n);
+  for (size_t e = 0; e < H.values.size(); ++e) {
+    ASSERT_GE(H.rows[e], H.cols[e]) << "Hessian entries must be in the lower triangle";
+    Hd(H.rows[e], H.cols[e]) += H.values[e];
+    if (H.rows[e] != H.cols[e]) Hd(H.cols[e], H.rows[e]) += H.values[e];
+  }
+  std::vector<double> grad_f(static_cast<size_t>(n));
+  ASSERT_TRUE(nlp.eval_grad_f(n, x.data(), true, grad_f.data()));
+
+  const double h = 1e-6;
+  double worst_j = 0.0, worst_h = 0.0, worst_f = 0.0;
+  for (Index j = 0; j < n; ++j) {
+    std::vector<double> xp = x, xm = x;
+    xp[static_cast<size_t>(j)] += h;
+    xm[static_cast<size_t>(j)] -= h;
+    worst_f =
+        std::max(worst_f, std::abs((f(xp) - f(xm)) / (2 * h) - grad_f[static_cast<size_t>(j)]));
+    const std::vector<double> gp = g(xp), gm = g(xm);
+    for (Index i = 0; i < m; ++i) {
+      const double fd = (gp[static_cast<size_t>(i)] - gm[static_cast<size_t>(i)]) / (2 * h);
+      const double e = std::abs(fd - Jd(i, j)) / (1.0 + std::abs(fd));
+      if (e > worst_j) worst_j = e;
+      EXPECT_LT(e, 1e-6) << "Jacobian row " << i << " column " << j;
+    }
+    const std::vector<double> lp = lagrangian_gradient(xp), lm = lagrangian_gradient(xm);
+    for (Index i = 0; i < n; ++i) {
+      const double fd = (lp[static_cast<size_t>(i)] - lm[static_cast<size_t>(i)]) / (2 * h);
+      const double e = std::abs(fd - Hd(i, j)) / (1.0 + std::abs(fd));
+      if (e > worst_h) worst_h = e;
+      EXPECT_LT(e, 1e-5) << "Hessian row " << i << " column " << j;
+    }
+  }
+  EXPECT_LT(worst_f, 1e-6);
+  ::testing::Test::RecordProperty("worst_jacobian", std::to_string(worst_j));
+  ::testing::Test::RecordProperty("worst_hessian", std::to_string(worst_h));
+}
+
+void check_scenario(const std::string& name, int intervals,
+                    const std::function<void(Scenario&)>& edit = {}) {
+  Scenario s =
+      load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml");
+  s.settings.intervals = intervals;
+  if (edit) edit(s);
+  std::vector<double> guess;
+  std::string error;
+  const Ipopt::SmartPtr<Ipopt::TNLP> nlp = make_ocp_nlp(s.problem, s.settings, guess, error);
+  ASSERT_TRUE(Ipopt::IsValid(nlp)) << error;
+  check_derivatives(*nlp, guess);
+}
+
+TEST(OcpNlp, DerivativesOfAReachWithOrientation) {
+  check_scenario("robot_a_point_to_point", 3);
+}
+
+TEST(OcpNlp, DerivativesOfWaypointsWithTimeOnly) {
+  check_scenario("robot_a_waypoints", 2, [](Scenario& s) { s.settings.cost = Cost::kTime; });
+}
+
+TEST(OcpNlp, DerivativesOfTwoRobots) {
+  check_scenario("two_robots_meet", 2);
+}
+
+TEST(OcpNlp, DerivativesOfTheRigidCooperativeGrasp) {
+  check_scenario("cooperative_panel", 2);
+}
+
+TEST(OcpNlp, DerivativesOfThePaperCooperativeGrasp) {
+  check_scenario("cooperative_panel", 2,
+                 [](Scenario& s) { s.problem.grasps[0].form = GraspForm::kPaper; });
+}
+
+}  // namespace
+}  // namespace tandem::planner
