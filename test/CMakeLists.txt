@@ -17,6 +17,7 @@ add_subdirectory(dynamics)
 add_subdirectory(description)
 add_subdirectory(planner)
 add_subdirectory(config)
+add_subdirectory(bench)
 
 # The code is formatted with the one .clang-format at the root.
 find_program(TANDEM_CLANG_FORMAT clang-format REQUIRED)
