@@ -1,6 +1,6 @@
-// Kernel timings of the dynamics library: FK of one frame, frame Jacobian, RNEA, ABA, CRBA on
-// robot A, robot B and a 7-DOF arm. The URDF is loaded once per fixture and the state is a fixed
-// non-zero one, so runs compare.
+// Kernel timings of the dynamics library: FK of one frame, frame Jacobian, RNEA, ABA, CRBA, the
+// hybrid (FD) model and derivatives on robot A, robot B and a 7-DOF arm. The URDF is loaded once
+// per fixture and the state is a fixed non-zero one, so runs compare.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -9,6 +9,8 @@
 
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/aba_derivatives.hpp"
+#include "tandem/dynamics/hybrid_dynamics.hpp"
+#include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/dynamics/rnea_derivatives.hpp"
@@ -21,6 +23,7 @@ using namespace tandem::dynamics;
 struct Case {
   std::shared_ptr<const Model> model;
   std::unique_ptr<Workspace> ws;
+  std::unique_ptr<HybridSplit> split;  ///< the first three joints (the robots' platform)
   Eigen::VectorXd q, qd, qdd, tau;
   int frame = 0;
 };
@@ -36,6 +39,7 @@ Case& get_case(const std::string& name) {
   Case c;
   c.model = build_model_from_urdf_file(TANDEM_SOURCE_DIR + files.at(name).first);
   c.ws = std::make_unique<Workspace>(*c.model);
+  c.split = std::make_unique<HybridSplit>(*c.model, std::vector<int>{0, 1, 2});
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int n = c.model->nv();
@@ -89,6 +93,20 @@ void BM_AbaDerivatives(benchmark::State& state, const std::string& name) {
   }
 }
 
+void BM_HybridDynamics(benchmark::State& state, const std::string& name) {
+  Case& c = get_case(name);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(hybrid_dynamics(*c.model, *c.ws, *c.split, c.q, c.qd, c.tau).data());
+  }
+}
+void BM_HybridDynamicsDerivatives(benchmark::State& state, const std::string& name) {
+  Case& c = get_case(name);
+  for (auto _ : state) {
+    hybrid_dynamics_derivatives(*c.model, *c.ws, *c.split, c.q, c.qd, c.tau);
+    benchmark::DoNotOptimize(c.ws->dqdd_du.data());
+  }
+}
+
 }  // namespace
 
 #define TANDEM_BENCH_ALL(NAME)                                                                     \
@@ -98,7 +116,10 @@ void BM_AbaDerivatives(benchmark::State& state, const std::string& name) {
   BENCHMARK_CAPTURE(BM_Aba, NAME, std::string(#NAME))->Name(#NAME "/Aba");                         \
   BENCHMARK_CAPTURE(BM_Crba, NAME, std::string(#NAME))->Name(#NAME "/Crba");                       \
   BENCHMARK_CAPTURE(BM_RneaDerivatives, NAME, std::string(#NAME))->Name(#NAME "/RneaDerivatives"); \
-  BENCHMARK_CAPTURE(BM_AbaDerivatives, NAME, std::string(#NAME))->Name(#NAME "/AbaDerivatives");
+  BENCHMARK_CAPTURE(BM_AbaDerivatives, NAME, std::string(#NAME))->Name(#NAME "/AbaDerivatives");   \
+  BENCHMARK_CAPTURE(BM_HybridDynamics, NAME, std::string(#NAME))->Name(#NAME "/HybridDynamics");   \
+  BENCHMARK_CAPTURE(BM_HybridDynamicsDerivatives, NAME, std::string(#NAME))                        \
+      ->Name(#NAME "/HybridDynamicsDerivatives");
 
 TANDEM_BENCH_ALL(RobotA)
 TANDEM_BENCH_ALL(RobotB)

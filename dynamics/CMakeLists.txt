@@ -7,7 +7,10 @@ add_library(tandem_dynamics
   src/aba.cpp
   src/collision.cpp
   src/rnea_derivatives.cpp
-  src/aba_derivatives.cpp)
+  src/aba_derivatives.cpp
+  src/hybrid_split.cpp
+  src/hybrid_dynamics.cpp
+  src/hybrid_dynamics_derivatives.cpp)
 add_library(tandem::dynamics ALIAS tandem_dynamics)
 target_include_directories(tandem_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_dynamics

@@ -27,14 +27,15 @@ Matrix6 inertia_to_parent(const SE3& liMi, const Matrix6& A) {
 
 }  // namespace
 
-const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
-                           const Eigen::Ref<const Eigen::VectorXd>& q,
-                           const Eigen::Ref<const Eigen::VectorXd>& qd,
-                           const Eigen::Ref<const Eigen::VectorXd>& tau,
-                           std::span<const FrameWrench> wrenches) {
-  check_size("aba", "q", q.size(), model.nq());
-  check_size("aba", "qd", qd.size(), model.nv());
-  check_size("aba", "tau", tau.size(), model.nv());
+namespace internal {
+
+const Eigen::VectorXd& articulated_body(const Model& model, Workspace& ws,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                        const Eigen::Ref<const Eigen::VectorXd>& u,
+                                        const HybridSplit* split,
+                                        std::span<const FrameWrench> wrenches) {
+  auto prescribed = [split](int i) { return split != nullptr && split->is_platform(i); };
   const int n = model.nq();
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<size_t>(i);
@@ -60,10 +61,20 @@ const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
   }
   for (int i = n - 1; i >= 0; --i) {
     const auto ui = static_cast<size_t>(i);
+    const int p = model.parent(i);
+    if (prescribed(i)) {
+      // A joint of given acceleration hands its whole articulated inertia to its parent, with
+      // the bias of that acceleration (Featherstone's hybrid dynamics).
+      if (p < 0) continue;
+      const Vector6 pa = ws.pA[ui] + ws.IA[ui] * (ws.c[ui] + ws.S[ui] * u[i]);
+      const auto up = static_cast<size_t>(p);
+      ws.IA[up] += inertia_to_parent(ws.liMi[ui], ws.IA[ui]);
+      ws.pA[up] += ws.liMi[ui].act_force(pa);
+      continue;
+    }
     ws.U[ui].noalias() = ws.IA[ui] * ws.S[ui];
     ws.D[ui] = ws.S[ui].dot(ws.U[ui]);
-    ws.u[ui] = tau[i] - ws.S[ui].dot(ws.pA[ui]);
-    const int p = model.parent(i);
+    ws.u[ui] = u[i] - ws.S[ui].dot(ws.pA[ui]);
     if (p < 0) continue;
     const Matrix6 Ia = ws.IA[ui] - ws.U[ui] * ws.U[ui].transpose() / ws.D[ui];
     const Vector6 pa = ws.pA[ui] + Ia * ws.c[ui] + ws.U[ui] * (ws.u[ui] / ws.D[ui]);
@@ -78,10 +89,23 @@ const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
     const int p = model.parent(i);
     const Vector6 a_parent = ws.liMi[ui].act_inv_motion(p < 0 ? a0 : ws.a[static_cast<size_t>(p)]);
     ws.a[ui] = a_parent + ws.c[ui];
-    ws.qdd[i] = (ws.u[ui] - ws.U[ui].dot(ws.a[ui])) / ws.D[ui];
+    ws.qdd[i] = prescribed(i) ? u[i] : (ws.u[ui] - ws.U[ui].dot(ws.a[ui])) / ws.D[ui];
     ws.a[ui] += ws.S[ui] * ws.qdd[i];
   }
   return ws.qdd;
+}
+
+}  // namespace internal
+
+const Eigen::VectorXd& aba(const Model& model, Workspace& ws,
+                           const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& qd,
+                           const Eigen::Ref<const Eigen::VectorXd>& tau,
+                           std::span<const FrameWrench> wrenches) {
+  check_size("aba", "q", q.size(), model.nq());
+  check_size("aba", "qd", qd.size(), model.nv());
+  check_size("aba", "tau", tau.size(), model.nv());
+  return internal::articulated_body(model, ws, q, qd, tau, nullptr, wrenches);
 }
 
 // In the world frame (as Pinocchio's CRBA): composite inertias add by components without

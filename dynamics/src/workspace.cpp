@@ -41,7 +41,8 @@ Workspace::Workspace(const Model& model) {
   J = Matrix6X::Zero(6, model.nv());
   Jp_a = Eigen::Matrix3Xd::Zero(3, model.nv());
   Jp_b = Eigen::Matrix3Xd::Zero(3, model.nv());
-  for (auto* m : {&dtau_dq, &dtau_dqd, &dqdd_dq, &dqdd_dqd, &Minv})
+  control = Eigen::VectorXd::Zero(model.nv());
+  for (auto* m : {&dtau_dq, &dtau_dqd, &dqdd_dq, &dqdd_dqd, &Minv, &dqdd_du, &Hinv})
     *m = Eigen::MatrixXd::Zero(model.nv(), model.nv());
   llt = Eigen::LLT<Eigen::MatrixXd>(model.nv());
 }

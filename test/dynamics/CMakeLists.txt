@@ -4,6 +4,7 @@ tandem_add_gtest(test_dynamics
   test_dynamics_invariants.cpp
   test_derivatives.cpp
   test_collision.cpp
+  test_hybrid_dynamics.cpp
   test_no_allocation.cpp)
 target_link_libraries(test_dynamics PRIVATE tandem::dynamics tandem_test_allocation_probe)
 

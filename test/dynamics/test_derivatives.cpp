@@ -11,26 +11,8 @@
 namespace tandem::dynamics {
 namespace {
 
-// Central differences of f along each unit direction of x; the step balances truncation (h^2)
-// against round-off amplified by ill-conditioned mass matrices (light wrists).
-template <typename F>
-Eigen::MatrixXd finite_differences(const Eigen::VectorXd& x, F f) {
-  const double h = 1e-5;
-  Eigen::MatrixXd D(f(x).size(), x.size());
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[j] += h;
-    xm[j] -= h;
-    D.col(j) = (f(xp) - f(xm)) / (2 * h);
-  }
-  return D;
-}
-
-void expect_close(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const char* what) {
-  EXPECT_LT((A - B).norm(), 1e-6 * (1.0 + B.norm())) << what << "\nanalytic\n"
-                                                     << A << "\nfinite differences\n"
-                                                     << B;
-}
+using test::expect_close;
+using test::finite_differences;
 
 class Derivatives : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 

@@ -6,6 +6,8 @@
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/aba_derivatives.hpp"
 #include "tandem/dynamics/collision.hpp"
+#include "tandem/dynamics/hybrid_dynamics.hpp"
+#include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/dynamics/rnea_derivatives.hpp"
@@ -28,6 +30,7 @@ TEST(NoAllocation, Algorithms) {
     Eigen::VectorXd grad(model->nv());
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(model->nv(), model->nv());
     Matrix6X dJ(6, model->nv());
+    const HybridSplit split(*model, {0, 1, 2});
     const long before = tandem::testing::allocation_count();
     forward_kinematics(*model, ws, q);
     frame_placement(*model, ws, 0);
@@ -48,6 +51,9 @@ TEST(NoAllocation, Algorithms) {
     nonlinear_effects(*model, ws, q, qd);
     rnea_derivatives(*model, ws, q, qd, qdd, std::span(&w, 1));
     aba_derivatives(*model, ws, q, qd, qdd, std::span(&w, 1));
+    hybrid_dynamics(*model, ws, split, q, qd, qdd, std::span(&w, 1));
+    hybrid_dynamics_derivatives(*model, ws, split, q, qd, qdd, std::span(&w, 1));
+    hybrid_inverse_dynamics(*model, ws, split, q, qd, qdd, std::span(&w, 1));
     EXPECT_EQ(tandem::testing::allocation_count() - before, 0) << urdf;
   }
 }

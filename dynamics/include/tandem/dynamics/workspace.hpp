@@ -87,7 +87,13 @@ class Workspace {
   Eigen::MatrixXd dqdd_dq;          ///< d aba / d q, nv x nv
   Eigen::MatrixXd dqdd_dqd;         ///< d aba / d qd, nv x nv
   Eigen::MatrixXd Minv;             ///< M^-1 = d aba / d tau, nv x nv
-  Eigen::LLT<Eigen::MatrixXd> llt;  ///< Cholesky factor of M, sized once
+  Eigen::LLT<Eigen::MatrixXd> llt;  ///< Cholesky factor of M (or of the hybrid matrix), sized once
+  // Hybrid (FD) model, hybrid_dynamics.hpp: controls in joint order.
+  Eigen::VectorXd control;  ///< platform accelerations and arm efforts (hybrid_inverse_dynamics)
+  Eigen::MatrixXd dqdd_du;  ///< d hybrid_dynamics / d u, nv x nv
+  /// Inverse of the hybrid matrix (M_aa^-1 on the arm block, identity on the platform block),
+  /// nv x nv; holds the matrix itself before it is factored.
+  Eigen::MatrixXd Hinv;
 };
 
 }  // namespace tandem::dynamics
