@@ -10,7 +10,8 @@ add_library(tandem_dynamics
   src/aba_derivatives.cpp
   src/hybrid_split.cpp
   src/hybrid_dynamics.cpp
-  src/hybrid_dynamics_derivatives.cpp)
+  src/hybrid_dynamics_derivatives.cpp
+  src/energy.cpp)
 add_library(tandem::dynamics ALIAS tandem_dynamics)
 target_include_directories(tandem_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_dynamics

@@ -1,12 +1,14 @@
 // Physical invariants of RNEA, ABA and CRBA: ABA o RNEA = identity, M = M^T > 0,
-// RNEA = M qdd + h, the power balance qd^T (C qd) = 1/2 qd^T dM/dt qd, gravity torques as the
-// gradient of potential energy, and external wrenches entering as -J^T w.
+// RNEA = M qdd + h, kinetic energy = 1/2 qd^T M qd, the power balance
+// qd^T (C qd) = 1/2 qd^T dM/dt qd, gravity torques as the gradient of potential energy, and
+// external wrenches entering as -J^T w.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "tandem/dynamics/aba.hpp"
+#include "tandem/dynamics/energy.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "test_util.hpp"
@@ -27,16 +29,6 @@ constexpr const char* kTwoLink = R"(<robot name='two_link'>
   <joint name='j2' type='continuous'><parent link='l1'/><child link='l2'/>
     <origin xyz='1 0 0'/><axis xyz='0 1 0'/></joint>
 </robot>)";
-
-double potential_energy(const Model& model, Workspace& ws, const Eigen::VectorXd& q) {
-  forward_kinematics(model, ws, q);
-  double V = 0.0;
-  for (int i = 0; i < model.nq(); ++i) {
-    const Inertia& I = model.inertias()[static_cast<size_t>(i)];
-    V -= I.mass * model.gravity().dot(ws.oMi[static_cast<size_t>(i)].act_point(I.com));
-  }
-  return V;
-}
 
 class Invariants : public ::testing::TestWithParam<std::string> {};
 
@@ -59,6 +51,8 @@ TEST_P(Invariants, Hold) {
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
     const Eigen::VectorXd h = nonlinear_effects(*model, ws, q, qd);
     EXPECT_LT((M * qdd + h - tau).norm(), 1e-9 * (1.0 + tau.norm()));
+    const double T = kinetic_energy(*model, ws, q, qd);
+    EXPECT_NEAR(T, 0.5 * qd.dot(M * qd), 1e-12 * (1.0 + T));
 
     // Power balance: the Coriolis/centrifugal power equals half of qd^T dM/dt qd.
     const Eigen::VectorXd g = gravity_torques(*model, ws, q);

@@ -6,6 +6,7 @@
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/aba_derivatives.hpp"
 #include "tandem/dynamics/collision.hpp"
+#include "tandem/dynamics/energy.hpp"
 #include "tandem/dynamics/hybrid_dynamics.hpp"
 #include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
@@ -54,6 +55,8 @@ TEST(NoAllocation, Algorithms) {
     hybrid_dynamics(*model, ws, split, q, qd, qdd, std::span(&w, 1));
     hybrid_dynamics_derivatives(*model, ws, split, q, qd, qdd, std::span(&w, 1));
     hybrid_inverse_dynamics(*model, ws, split, q, qd, qdd, std::span(&w, 1));
+    kinetic_energy(*model, ws, q, qd);
+    potential_energy(*model, ws, q);
     EXPECT_EQ(tandem::testing::allocation_count() - before, 0) << urdf;
   }
 }
