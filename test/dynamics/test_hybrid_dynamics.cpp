@@ -4,6 +4,9 @@
 // checks.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "expect_error.hpp"
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/aba_derivatives.hpp"
 #include "tandem/dynamics/hybrid_dynamics.hpp"
@@ -105,11 +108,20 @@ TEST_P(Hybrid, ArmRowsOfRneaAreTheEffortsAndThePlatformFollowsItsAccelerations) 
   }
 }
 
+// Names like robot_a_FirstThree_Wrench.
+std::string case_name(const ::testing::TestParamInfo<Hybrid::ParamType>& param) {
+  const auto& [urdf, selection, with_wrench] = param.param;
+  return std::filesystem::path(urdf).stem().string() +
+         (selection == Selection::kFirstThree ? "_FirstThree" : "_EveryThird") +
+         (with_wrench ? "_Wrench" : "");
+}
+
 INSTANTIATE_TEST_SUITE_P(Robots, Hybrid,
                          ::testing::Combine(::testing::ValuesIn(all_urdfs()),
                                             ::testing::Values(Selection::kFirstThree,
                                                               Selection::kEveryThird),
-                                            ::testing::Bool()));
+                                            ::testing::Bool()),
+                         case_name);
 
 TEST(HybridLimits, EmptyPlatformIsAba) {
   for (const auto& urdf : all_urdfs()) {
@@ -168,13 +180,13 @@ TEST(HybridSplit, BadArgumentsThrow) {
   const auto model = build_model_from_urdf_file(test::robot_urdfs()[0]);
   const auto other = build_model_from_urdf_file(test::data_urdfs()[0]);
   const int n = model->nv();
-  test::expect_error(
+  tandem::testing::expect_error(
       [&] {
         HybridSplit(*model, {0, n});
       },
       {"platform joint index " + std::to_string(n), "out of range", "robot_a"});
-  test::expect_error([&] { HybridSplit(*model, {1, 1}); }, {"'base_y' given twice"});
-  test::expect_error(
+  tandem::testing::expect_error([&] { HybridSplit(*model, {1, 1}); }, {"'base_y' given twice"});
+  tandem::testing::expect_error(
       [&] {
         HybridSplit::from_names(*model, {"base_x", "wheel"});
       },
@@ -183,20 +195,23 @@ TEST(HybridSplit, BadArgumentsThrow) {
   const HybridSplit split(*model, {0, 1, 2});
   Workspace ws(*model);
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(n), short_z = Eigen::VectorXd::Zero(n - 1);
-  test::expect_error([&] { hybrid_dynamics(*model, ws, split, short_z, z, z); },
-                     {"hybrid_dynamics: argument 'q' has size " + std::to_string(n - 1)});
-  test::expect_error([&] { hybrid_dynamics(*model, ws, split, z, short_z, z); },
-                     {"hybrid_dynamics: argument 'qd'"});
-  test::expect_error([&] { hybrid_dynamics_derivatives(*model, ws, split, z, z, short_z); },
-                     {"hybrid_dynamics_derivatives: argument 'u'"});
-  test::expect_error([&] { hybrid_inverse_dynamics(*model, ws, split, z, z, short_z); },
-                     {"argument 'qdd'"});
+  tandem::testing::expect_error(
+      [&] { hybrid_dynamics(*model, ws, split, short_z, z, z); },
+      {"hybrid_dynamics: argument 'q' has size " + std::to_string(n - 1)});
+  tandem::testing::expect_error([&] { hybrid_dynamics(*model, ws, split, z, short_z, z); },
+                                {"hybrid_dynamics: argument 'qd'"});
+  tandem::testing::expect_error(
+      [&] { hybrid_dynamics_derivatives(*model, ws, split, z, z, short_z); },
+      {"hybrid_dynamics_derivatives: argument 'u'"});
+  tandem::testing::expect_error([&] { hybrid_inverse_dynamics(*model, ws, split, z, z, short_z); },
+                                {"argument 'qdd'"});
   // A split built for another model.
   const HybridSplit foreign(*other, {0});
-  test::expect_error([&] { hybrid_dynamics(*model, ws, foreign, z, z, z); },
-                     {"hybrid_dynamics: argument 'split' has size " + std::to_string(other->nv())});
-  test::expect_error([&] { hybrid_inverse_dynamics(*model, ws, foreign, z, z, z); },
-                     {"hybrid_inverse_dynamics: argument 'split'"});
+  tandem::testing::expect_error(
+      [&] { hybrid_dynamics(*model, ws, foreign, z, z, z); },
+      {"hybrid_dynamics: argument 'split' has size " + std::to_string(other->nv())});
+  tandem::testing::expect_error([&] { hybrid_inverse_dynamics(*model, ws, foreign, z, z, z); },
+                                {"hybrid_inverse_dynamics: argument 'split'"});
 }
 
 }  // namespace

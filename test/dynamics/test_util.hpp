@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/urdf.hpp"
 
 namespace tandem::dynamics::test {
@@ -53,18 +52,6 @@ inline void expect_close(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, con
   EXPECT_LT((A - B).norm(), 1e-6 * (1.0 + B.norm())) << what << "\nanalytic\n"
                                                      << A << "\nfinite differences\n"
                                                      << B;
-}
-
-/// Expects f() to throw tandem::Error whose message contains every fragment.
-template <typename F>
-void expect_error(F f, const std::vector<std::string>& fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "expected an error containing '" << fragments.front() << "'";
-  } catch (const Error& e) {
-    for (const auto& fragment : fragments)
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace tandem::dynamics::test
