@@ -4,6 +4,10 @@ add_executable(bench_dynamics bench_dynamics.cpp)
 target_link_libraries(bench_dynamics PRIVATE tandem::dynamics benchmark::benchmark tandem::warnings)
 target_compile_definitions(bench_dynamics PRIVATE TANDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+add_executable(bench_shooting bench_shooting.cpp)
+target_link_libraries(bench_shooting PRIVATE tandem::planner benchmark::benchmark tandem::warnings)
+target_compile_definitions(bench_shooting PRIVATE TANDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Pinocchio's C++ library from the `pin` wheel, timed on the same URDFs and states (optional:
 # -DTANDEM_BENCH_PINOCCHIO=ON; see bench/README.md).
 option(TANDEM_BENCH_PINOCCHIO "Build bench_pinocchio against the pin wheel's C++ library" OFF)

@@ -130,31 +130,16 @@ TEST_P(ShootingMethods, ForwardDynamicsSensitivitiesMatchFiniteDifferences) {
   }
 }
 
-// Names like BdfStaggered.
-std::string case_name(const ::testing::TestParamInfo<ShootingMethods::ParamType>& param) {
-  const auto& [method, corrector] = param.param;
-  return std::string(method == LinearMultistep::kBdf ? "Bdf" : "Adams") +
-         (corrector == SensitivityCorrector::kStaggered ? "Staggered" : "Simultaneous");
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Methods, ShootingMethods,
-    ::testing::Values(std::tuple(LinearMultistep::kBdf, SensitivityCorrector::kStaggered),
-                      std::tuple(LinearMultistep::kBdf, SensitivityCorrector::kSimultaneous),
-                      std::tuple(LinearMultistep::kAdams, SensitivityCorrector::kStaggered)),
-    case_name);
-
 // Robot A's arm swinging freely under gravity (zero efforts) for a second while the platform and
 // the lift are held still (prescribed zero acceleration, at rest): they do no work, so the total
 // energy is conserved. Ten calls of 0.1 s, each starting where the last ended.
-TEST(ShootingIntegrator, FreeArmConservesEnergy) {
+TEST_P(ShootingMethods, FreeArmConservesEnergy) {
   const auto robot = test::robot("robot_a");
   const auto& model = *robot.model;
   const int n = model.nv();
   const auto split =
       dynamics::HybridSplit::from_names(model, {"base_x", "base_y", "base_yaw", "lift"});
-  ShootingIntegrator integrator(robot.model, split,
-                                tight(LinearMultistep::kBdf, SensitivityCorrector::kStaggered));
+  ShootingIntegrator integrator(robot.model, split, settings());
   dynamics::Workspace ws(model);
   auto energy = [&](const Eigen::VectorXd& x) {
     return dynamics::kinetic_energy(model, ws, x.head(n), x.tail(n)) +
@@ -181,6 +166,20 @@ TEST(ShootingIntegrator, FreeArmConservesEnergy) {
     EXPECT_EQ(x[n + p], 0.0) << model.joint(p).name;
   }
 }
+
+// Names like BdfStaggered.
+std::string case_name(const ::testing::TestParamInfo<ShootingMethods::ParamType>& param) {
+  const auto& [method, corrector] = param.param;
+  return std::string(method == LinearMultistep::kBdf ? "Bdf" : "Adams") +
+         (corrector == SensitivityCorrector::kStaggered ? "Staggered" : "Simultaneous");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Methods, ShootingMethods,
+    ::testing::Values(std::tuple(LinearMultistep::kBdf, SensitivityCorrector::kStaggered),
+                      std::tuple(LinearMultistep::kBdf, SensitivityCorrector::kSimultaneous),
+                      std::tuple(LinearMultistep::kAdams, SensitivityCorrector::kStaggered)),
+    case_name);
 
 // Once the integrator exists, calls allocate nothing on the C++ side (CVODES' own C buffers
 // are made at construction).
