@@ -52,15 +52,16 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       nt_ += r.robot->model->nv();
       ws_.emplace_back(*r.robot->model);
     }
+    defect_rows_ = K_ * 2 * nt_ + P_ * (N_ - 1);
     for (size_t r = 0; r < robots_.size(); ++r)
       for (const auto& t : robots_[r].targets) {
         targets_.push_back({static_cast<int>(r), &t, (t.waypoint + 1) * N_,
-                            K_ * 2 * nt_ + pose_rows_, t.orientation ? 7 : 3});
+                            defect_rows_ + pose_rows_, t.orientation ? 7 : 3});
         pose_rows_ += targets_.back().size;
       }
     errors_.resize(targets_.size());
     block_ = 3 * nt_;
-    n_ = (K_ + 1) * block_ + P_;
+    n_ = (K_ + 1) * block_ + K_;
     if (settings_.self_collision)
       for (size_t r = 0; r < robots_.size(); ++r) {
         const auto& collision = robots_[r].robot->collision;
@@ -81,7 +82,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
                 for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
                   pairs_.push_back(
                       {static_cast<int>(ra), static_cast<int>(rb), {&A, sa}, {&B, sb}});
-    grasp_row0_ = K_ * 2 * nt_ + pose_rows_;
+    grasp_row0_ = defect_rows_ + pose_rows_;
     for (const Grasp& grasp : problem.grasps)
       for (size_t h = 1; h < grasp.holders.size(); ++h) {
         const GraspHolder& first = grasp.holders.front();
@@ -202,9 +203,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
-    for (int p = 0; p < P_; ++p) {
-      x_l[t_index(p)] = 1e-3;
-      x_u[t_index(p)] = settings_.max_final_time;
+    for (int k = 0; k < K_; ++k) {
+      x_l[h_index(k)] = 1e-3 / N_;
+      x_u[h_index(k)] = settings_.max_final_time / N_;
     }
     for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
     for (const auto& t : targets_) {
@@ -219,10 +220,28 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index, bool, Number* x, bool, Number*, Number*, Index, bool,
-                          Number*) override {
+  bool get_starting_point(Index, bool, Number* x, bool init_z, Number* z_L, Number* z_U, Index,
+                          bool init_lambda, Number* lambda) override {
     if (!x_start.empty()) {
+      // Warm start from the last solve: primal and multipliers; the rows of collision pairs
+      // added since start at zero.
       std::copy(x_start.begin(), x_start.end(), x);
+      if (init_z) {
+        std::copy(z_L_solution_.begin(), z_L_solution_.end(), z_L);
+        std::copy(z_U_solution_.begin(), z_U_solution_.end(), z_U);
+      }
+      if (init_lambda) {
+        std::copy(lambda_solution_.begin(), lambda_solution_.begin() + collision_row0_, lambda);
+        for (size_t i = 0; i < active_.size(); ++i) {
+          const auto found =
+              std::lower_bound(solved_active_.begin(), solved_active_.end(), active_[i]);
+          lambda[collision_row0_ + static_cast<int>(i)] =
+              found != solved_active_.end() && *found == active_[i]
+                  ? lambda_solution_[static_cast<size_t>(collision_row0_ +
+                                                         (found - solved_active_.begin()))]
+                  : 0.0;
+        }
+      }
       return true;
     }
     // Per phase a smooth rest-to-rest blend between the inverse-kinematics configurations,
@@ -241,7 +260,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
       T = std::min(1.25 * T, settings_.max_final_time);
-      x[t_index(p)] = T;
+      for (int k = p * N_; k < (p + 1) * N_; ++k) x[h_index(k)] = T / N_;
       for (int k = p * N_; k <= (p + 1) * N_; ++k) {
         const double s = static_cast<double>(k - p * N_) / N_;
         for (size_t r = 0; r < robots_.size(); ++r) {
@@ -264,15 +283,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  // J1 = sum of T_p; J2 adds the trapezoidal quadrature of w u^T u: per phase (T_p / N) times
-  // the knot efforts, weighted 1/2 at the phase's ends.
+  // J1 = sum of the interval durations; J2 adds the trapezoidal quadrature of w u^T u over each
+  // interval, h_k w (|u_k|^2 + |u_k+1|^2) / 2.
   bool eval_f(Index, const Number* x, bool, Number& f) override {
     f = 0.0;
-    for (int p = 0; p < P_; ++p) {
-      const double T = x[t_index(p)];
-      f += T;
-      if (settings_.cost == Cost::kTimeAndEffort) f += T / N_ * phase_effort(x, p);
-    }
+    const bool effort = settings_.cost == Cost::kTimeAndEffort;
+    for (int k = 0; k < K_; ++k)
+      f += x[h_index(k)] * (1.0 + (effort ? interval_effort(x, k) : 0.0));
     return true;
   }
 
@@ -280,22 +297,21 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     std::fill(grad, grad + n_, 0.0);
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
     const double w = settings_.effort_weight;
-    for (int p = 0; p < P_; ++p) {
-      const double T = x[t_index(p)];
-      grad[t_index(p)] = 1.0 + (effort ? phase_effort(x, p) / N_ : 0.0);
+    for (int k = 0; k < K_; ++k) {
+      const double h = x[h_index(k)];
+      grad[h_index(k)] = 1.0 + (effort ? interval_effort(x, k) : 0.0);
       if (!effort) continue;
-      for (int k = p * N_; k <= (p + 1) * N_; ++k)
-        for (int j = 0; j < nt_; ++j) {
-          const int iu = u_index(k, j);
-          grad[iu] += 2.0 * T / N_ * end_weight(k, p) * w * x[iu];
-        }
+      for (int j = 0; j < nt_; ++j) {
+        grad[u_index(k, j)] += h * w * x[u_index(k, j)];
+        grad[u_index(k + 1, j)] += h * w * x[u_index(k + 1, j)];
+      }
     }
     return true;
   }
 
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
     for (int k = 0; k < K_; ++k) {
-      const double h = x[t_index(k / N_)] / N_;
+      const double h = x[h_index(k)];
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
@@ -303,6 +319,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         g[row + nt_] = x[b + nt_] - x[a + nt_] - 0.5 * h * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
     }
+    for (int p = 0; p < P_; ++p)
+      for (int i = 0; i + 1 < N_; ++i) {
+        const int k = p * N_ + i;
+        g[K_ * 2 * nt_ + p * (N_ - 1) + i] = x[h_index(k)] - x[h_index(k + 1)];
+      }
     if (!target_errors(x)) return false;
     for (size_t t = 0; t < targets_.size(); ++t)
       for (int i = 0; i < targets_[t].size; ++i) g[targets_[t].row + i] = errors_[t].value[i];
@@ -327,22 +348,26 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
     Index e = 0;
     for (int k = 0; k < K_; ++k) {
-      const double h = x[t_index(k / N_)] / N_;
+      const double h = x[h_index(k)];
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
-        // position defect: q_a, q_b, qd_a, qd_b, T_p
+        // position defect: q_a, q_b, qd_a, qd_b, h_k
         values[e++] = -1.0;
         values[e++] = 1.0;
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * h;
-        values[e++] = -0.5 / N_ * (x[a + nt_] + x[b + nt_]);
-        // velocity defect: qd_a, qd_b, u_a, u_b, T_p
+        values[e++] = -0.5 * (x[a + nt_] + x[b + nt_]);
+        // velocity defect: qd_a, qd_b, u_a, u_b, h_k
         values[e++] = -1.0;
         values[e++] = 1.0;
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * h;
-        values[e++] = -0.5 / N_ * (x[a + 2 * nt_] + x[b + 2 * nt_]);
+        values[e++] = -0.5 * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
+    }
+    for (int i = 0; i < P_ * (N_ - 1); ++i) {  // h_k - h_k+1 within each phase
+      values[e++] = 1.0;
+      values[e++] = -1.0;
     }
     if (!target_errors(x)) return false;
     for (size_t t = 0; t < targets_.size(); ++t)
@@ -383,25 +408,26 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
     const double w = settings_.effort_weight;
     Index e = 0;
-    // Defects are bilinear in T_p and the velocities (position rows) or controls (velocity
-    // rows): d^2 / dT_p dv = -1 / (2 N) for both knots of the interval.
+    // Defects are bilinear in h_k and the velocities (position rows) or controls (velocity
+    // rows): d^2 / dh_k dv = -1 / 2 for both knots of the interval.
     for (int k = 0; k < K_; ++k)
       for (int j = 0; j < nt_; ++j) {
         const double lp = lambda[k * 2 * nt_ + j], lv = lambda[k * 2 * nt_ + nt_ + j];
-        values[e++] = -0.5 / N_ * lp;  // (T_p, qd_a)
-        values[e++] = -0.5 / N_ * lp;  // (T_p, qd_b)
-        values[e++] = -0.5 / N_ * lv;  // (T_p, u_a)
-        values[e++] = -0.5 / N_ * lv;  // (T_p, u_b)
+        values[e++] = -0.5 * lp;  // (h_k, qd_a)
+        values[e++] = -0.5 * lp;  // (h_k, qd_b)
+        values[e++] = -0.5 * lv;  // (h_k, u_a)
+        values[e++] = -0.5 * lv;  // (h_k, u_b)
       }
-    // J2: (T_p / N) w u^T u per knot of the phase.
+    // J2: h_k w (|u_k|^2 + |u_k+1|^2) / 2 per interval.
     if (effort)
-      for (int p = 0; p < P_; ++p)
-        for (int k = p * N_; k <= (p + 1) * N_; ++k)
-          for (int j = 0; j < nt_; ++j) {
-            const double c = obj_factor * 2.0 / N_ * end_weight(k, p) * w;
-            values[e++] = c * x[u_index(k, j)];  // (T_p, u_k)
-            values[e++] = c * x[t_index(p)];     // (u_k, u_k)
-          }
+      for (int k = 0; k < K_; ++k)
+        for (int j = 0; j < nt_; ++j) {
+          const double c = obj_factor * w, h = x[h_index(k)];
+          values[e++] = c * x[u_index(k, j)];      // (h_k, u_k)
+          values[e++] = c * x[u_index(k + 1, j)];  // (h_k, u_k+1)
+          values[e++] = c * h;                     // (u_k, u_k)
+          values[e++] = c * h;                     // (u_k+1, u_k+1)
+        }
     // Per knot with targets, grasps or collision rows: one dense block per robot, then one
     // coupling block per pair of robots.
     size_t next = 0;  // the first active collision row at or after the knot
@@ -441,10 +467,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
+                         const Number* z_U, Index m, const Number*, const Number* lambda, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     x_solution.assign(x, x + n);
+    z_L_solution_.assign(z_L, z_L + n);
+    z_U_solution_.assign(z_U, z_U + n);
+    lambda_solution_.assign(lambda, lambda + m);
+    solved_active_ = active_;
     solution = trajectory(x);
   }
 
@@ -452,10 +482,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   OcpSolution trajectory(const Number* x) const {
     OcpSolution out;
     out.phase_durations.resize(P_);
-    for (int p = 0; p < P_; ++p) out.phase_durations[p] = x[t_index(p)];
+    out.phase_durations.setZero();
+    for (int k = 0; k < K_; ++k) out.phase_durations[k / N_] += x[h_index(k)];
     out.times.resize(K_ + 1);
     out.times[0] = 0.0;
-    for (int k = 0; k < K_; ++k) out.times[k + 1] = out.times[k] + x[t_index(k / N_)] / N_;
+    for (int k = 0; k < K_; ++k) out.times[k + 1] = out.times[k] + x[h_index(k)];
     out.t_opt = out.times[K_];
     out.q.clear();
     out.qd.clear();
@@ -599,9 +630,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return k * block_ + offset_[static_cast<size_t>(r)] + j;
   }
   int u_index(int k, int j) const { return k * block_ + 2 * nt_ + j; }
-  int t_index(int p) const { return (K_ + 1) * block_ + p; }
-  // Quadrature weight of knot k within phase p: 1/2 at the phase's two ends.
-  double end_weight(int k, int p) const { return (k == p * N_ || k == (p + 1) * N_) ? 0.5 : 1.0; }
+  /// The duration of interval k: one variable per interval, the intervals of a phase kept equal
+  /// by linking rows, rather than one per phase, so that every defect row touches only its own
+  /// interval's variables and the KKT matrix stays banded for MUMPS.
+  int h_index(int k) const { return (K_ + 1) * block_ + k; }
   const Eigen::VectorXd& phase_start(size_t r, int p) const {
     return p == 0 ? robots_[r].q0 : q_goal_[r][static_cast<size_t>(p - 1)];
   }
@@ -624,13 +656,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
   }
 
-  double phase_effort(const Number* x, int p) const {
-    double sum = 0.0;
-    for (int k = p * N_; k <= (p + 1) * N_; ++k) {
-      const Eigen::Map<const Eigen::VectorXd> u(x + u_index(k, 0), nt_);
-      sum += end_weight(k, p) * u.squaredNorm();
-    }
-    return settings_.effort_weight * sum;
+  // w (|u_k|^2 + |u_k+1|^2) / 2: the effort rate of interval k, trapezoidal.
+  double interval_effort(const Number* x, int k) const {
+    const Eigen::Map<const Eigen::VectorXd> ua(x + u_index(k, 0), nt_),
+        ub(x + u_index(k + 1, 0), nt_);
+    return 0.5 * settings_.effort_weight * (ua.squaredNorm() + ub.squaredNorm());
   }
 
   // Distance of a pair with the robots placed at the current knot; gradients into gradient_.
@@ -699,7 +729,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       jac_cols_.push_back(col);
     };
     for (int k = 0; k < K_; ++k) {
-      const int T = t_index(k / N_);
+      const int T = h_index(k);
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
@@ -707,6 +737,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, T}) add(row + nt_, col);
       }
     }
+    for (int p = 0; p < P_; ++p)
+      for (int i = 0; i + 1 < N_; ++i) {
+        const int k = p * N_ + i, row = K_ * 2 * nt_ + p * (N_ - 1) + i;
+        add(row, h_index(k));
+        add(row, h_index(k + 1));
+      }
     for (const auto& t : targets_)
       for (int row = 0; row < t.size; ++row)
         for (int j = 0; j < robots_[static_cast<size_t>(t.robot)].robot->model->nv(); ++j)
@@ -741,7 +777,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           add(q_index(k, static_cast<int>(r), b), q_index(k, static_cast<int>(r), a));
     };
     for (int k = 0; k < K_; ++k) {
-      const int T = t_index(k / N_);
+      const int T = h_index(k);
       for (int j = 0; j < nt_; ++j) {
         const int qda = k * block_ + nt_ + j, qdb = qda + block_;
         add(T, qda);
@@ -751,12 +787,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       }
     }
     if (settings_.cost == Cost::kTimeAndEffort)
-      for (int p = 0; p < P_; ++p)
-        for (int k = p * N_; k <= (p + 1) * N_; ++k)
-          for (int j = 0; j < nt_; ++j) {
-            add(t_index(p), u_index(k, j));
-            add(u_index(k, j), u_index(k, j));
-          }
+      for (int k = 0; k < K_; ++k)
+        for (int j = 0; j < nt_; ++j) {
+          add(h_index(k), u_index(k, j));
+          add(h_index(k), u_index(k + 1, j));
+          add(u_index(k, j), u_index(k, j));
+          add(u_index(k + 1, j), u_index(k + 1, j));
+        }
     hessian_knots_.clear();
     for (const auto& t : targets_) hessian_knots_.push_back(t.knot);
     for (const auto& row : active_) hessian_knots_.push_back(row.knot);
@@ -782,6 +819,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   const std::vector<Eigen::MatrixXd> tracked_;
   const int N_, P_, K_;
   int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, pose_rows_ = 0;
+  int defect_rows_ = 0;  ///< defects, then the rows linking the intervals of each phase
   std::vector<int> offset_;
   std::vector<dynamics::Workspace> ws_;
   std::vector<Target> targets_;
@@ -793,7 +831,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<GraspLink> links_;
   int grasp_row0_ = 0, link_rows_ = 0;  ///< link_rows_: grasp rows per knot
   int collision_row0_ = 0;
-  std::vector<int> hessian_knots_;                 ///< knots with dense Hessian blocks, ascending
+  std::vector<int> hessian_knots_;  ///< knots with dense Hessian blocks, ascending
+  std::vector<Number> z_L_solution_, z_U_solution_, lambda_solution_;  ///< of the last solve
+  std::vector<CollisionRow> solved_active_;        ///< the collision rows of the last solve
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
@@ -1103,6 +1143,13 @@ OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
                    std::back_inserter(merged));
     active = std::move(merged);
     nlp->x_start = nlp->x_solution;
+    // The next round starts at the last solution with its multipliers: Ipopt's pushes away from
+    // the bounds and a large barrier parameter would throw that start away.
+    app->Options()->SetStringValue("warm_start_init_point", "yes");
+    app->Options()->SetNumericValue("warm_start_bound_push", 1e-9);
+    app->Options()->SetNumericValue("warm_start_slack_bound_push", 1e-9);
+    app->Options()->SetNumericValue("warm_start_mult_bound_push", 1e-9);
+    app->Options()->SetNumericValue("mu_init", settings.warm_barrier_init);
   }
   OcpSolution solution = nlp->solution;
   solution.guess = std::make_shared<const OcpSolution>(nlp->trajectory(guess.data()));

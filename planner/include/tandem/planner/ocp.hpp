@@ -73,6 +73,9 @@ struct OcpSettings {
   /// it away first. Measured: robot A point-to-point 136 -> 67 ms, waypoints 1112 -> 486 ms,
   /// two robots 1824 -> 825 ms, t_opt equal to 1e-5 relative.
   double barrier_init = 1e-3;
+  /// mu_init of the screening rounds after the first, which start from the last solution and
+  /// its multipliers.
+  double warm_barrier_init = 1e-6;
   /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 6 = QAMD. Measured against
   /// Ipopt's automatic choice (7, which picks METIS here): cooperative panel 150 -> 60 ms per
   /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
