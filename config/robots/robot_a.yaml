@@ -9,6 +9,9 @@
 name: robot_a
 urdf: robot_a.urdf            # path relative to this file
 tcp_frames: [tool0_a]
+# Joints the FD model (paper eq. 9) drives by acceleration, as an integrator chain; the
+# others are driven by torque through the forward dynamics.
+platform_joints: [base_x, base_y, base_yaw]
 
 # One entry per non-fixed URDF joint, m/s^2 (prismatic) or rad/s^2 (revolute), robots.md.
 acceleration_limits:

@@ -13,6 +13,9 @@
 name: robot_b
 urdf: robot_b.urdf            # path relative to this file
 tcp_frames: [tool0_left, tool0_right]
+# Joints the FD model (paper eq. 9) drives by acceleration, as an integrator chain; the
+# others are driven by torque through the forward dynamics.
+platform_joints: [base_x, base_y, base_yaw]
 
 # One entry per non-fixed URDF joint, m/s^2 (prismatic) or rad/s^2 (revolute), robots.md.
 acceleration_limits:

@@ -1,5 +1,6 @@
 #include "tandem/description/robot.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 
@@ -50,7 +51,8 @@ int group_index(const std::vector<dynamics::SphereGroup>& groups, const YamlFiel
 
 RobotDescription load_robot_description(const std::string& yaml_file) {
   const YamlField root = YamlField::load_file(yaml_file);
-  root.allow_keys({"name", "urdf", "tcp_frames", "acceleration_limits", "collision", "home"});
+  root.allow_keys({"name", "urdf", "tcp_frames", "platform_joints", "acceleration_limits",
+                   "collision", "home"});
   RobotDescription robot;
   robot.yaml_file = yaml_file;
   robot.name = root["name"].as_string();
@@ -69,6 +71,20 @@ RobotDescription load_robot_description(const std::string& yaml_file) {
   const YamlField tcps = root["tcp_frames"];
   if (tcps.size() == 0) tcps.fail("at least one TCP frame is needed");
   for (size_t i = 0; i < tcps.size(); ++i) robot.tcp_frames.push_back(frame_of(model, tcps.at(i)));
+
+  if (const auto platform = root.optional("platform_joints"))
+    for (size_t i = 0; i < platform->size(); ++i) {
+      const YamlField joint = platform->at(i);
+      const std::string name = joint.as_string();
+      int index = -1;
+      for (int j = 0; j < model.nv(); ++j)
+        if (model.joint(j).name == name) index = j;
+      if (index < 0) joint.fail("'" + name + "' is not a joint of " + robot.urdf_file);
+      if (std::find(robot.platform_joints.begin(), robot.platform_joints.end(), index) !=
+          robot.platform_joints.end())
+        joint.fail("'" + name + "' is listed twice");
+      robot.platform_joints.push_back(index);
+    }
 
   // Exactly the URDF's joints: a missing limit would silently leave a joint unbounded.
   const YamlField acc = root["acceleration_limits"];

@@ -31,6 +31,9 @@ TEST(RobotYaml, RobotA) {
   EXPECT_DOUBLE_EQ(robot.acceleration_limits[robot.model->joint_id("base_x")], 1.0);
   EXPECT_DOUBLE_EQ(robot.acceleration_limits[robot.model->joint_id("lift")], 1.0);
   EXPECT_DOUBLE_EQ(robot.acceleration_limits[robot.model->joint_id("elbow")], 10.0);
+  EXPECT_EQ(robot.platform_joints,
+            (std::vector<int>{robot.model->joint_id("base_x"), robot.model->joint_id("base_y"),
+                              robot.model->joint_id("base_yaw")}));
   // Paper, Fig. 3: base 2, wheels 4 x 1, telescopic axis 6, arm 6.
   EXPECT_EQ(sphere_count(robot.collision.self_groups), 18u);
   EXPECT_EQ(sphere_count(robot.collision.inter_robot_groups), 1u);
@@ -98,6 +101,10 @@ TEST(RobotYaml, Errors) {
   expect_error([](YAML::Node& d) { d.remove("tcp_frames"); },
                "field '<root>': missing required key 'tcp_frames'");
   expect_error([](YAML::Node& d) { d["tcp_frame"] = "x"; }, "unknown key 'tcp_frame'");
+  expect_error([](YAML::Node& d) { d["platform_joints"][1] = "wheel"; },
+               "field 'platform_joints[1]': 'wheel' is not a joint of");
+  expect_error([](YAML::Node& d) { d["platform_joints"][1] = "base_x"; },
+               "field 'platform_joints[1]': 'base_x' is listed twice");
   expect_error([](YAML::Node& d) { d["tcp_frames"][0] = "nowhere"; },
                "field 'tcp_frames[0]': 'nowhere' is not a link");
   expect_error([](YAML::Node& d) { d["acceleration_limits"].remove("lift"); },

@@ -16,7 +16,10 @@ struct RobotDescription {
   std::string yaml_file;
   std::string urdf_file;
   std::shared_ptr<const dynamics::Model> model;
-  std::vector<int> tcp_frames;          ///< frame ids of the TCPs
+  std::vector<int> tcp_frames;  ///< frame ids of the TCPs
+  /// Joints (indices) the FD model (paper eq. 9) drives by acceleration, as an integrator chain:
+  /// the mobile platform's x, y, yaw. The others are driven by torque. Empty: all by torque.
+  std::vector<int> platform_joints;
   Eigen::VectorXd acceleration_limits;  ///< per joint, rad/s^2 or m/s^2
   dynamics::CollisionModel collision;
   std::optional<Eigen::VectorXd> home;  ///< a collision-free configuration, if given
