@@ -109,10 +109,20 @@ void load_settings(const YamlField& f, OcpSettings& s) {
   }
   if (auto v = f.optional("effort_weight")) s.effort_weight = v->as_double(0.0, 1e6);
   // Only what is implemented is accepted, so a scenario never silently runs something else.
-  if (auto v = f.optional("transcription"))
-    if (v->as_string() != "trapezoidal") v->fail("'" + v->as_string() + "': expected trapezoidal");
-  if (auto v = f.optional("model"))
-    if (v->as_string() != "int") v->fail("'" + v->as_string() + "': expected int");
+  if (auto v = f.optional("transcription")) {
+    const std::string t = v->as_string();
+    if (t == "trapezoidal")
+      s.transcription = Transcription::kTrapezoidal;
+    else
+      v->fail("'" + t + "': expected trapezoidal");
+  }
+  if (auto v = f.optional("model")) {
+    const std::string m = v->as_string();
+    if (m == "int")
+      s.model = DynamicsModel::kIntegrator;
+    else
+      v->fail("'" + m + "': expected int");
+  }
   if (auto v = f.optional("tolerance")) s.tolerance = v->as_double(1e-12, 1.0);
   if (auto v = f.optional("max_iterations")) s.max_iterations = v->as_int(1, 100000);
   if (auto v = f.optional("barrier_init")) s.barrier_init = v->as_double(1e-12, 1e3);

@@ -62,7 +62,19 @@ struct OcpProblem {
 /// its start: what the grasp keeps. Throws tandem::Error for bad indices.
 dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t holder);
 
+/// How the OCP becomes an NLP.
+enum class Transcription {
+  kTrapezoidal,  ///< direct collocation (DC), trapezoidal defects
+};
+
+/// The robots' equations of motion in the OCP.
+enum class DynamicsModel {
+  kIntegrator,  ///< INT (eq. 10): u = qdd for every joint
+};
+
 struct OcpSettings {
+  Transcription transcription = Transcription::kTrapezoidal;
+  DynamicsModel model = DynamicsModel::kIntegrator;
   int intervals = 40;  ///< N per phase: P phases have P N + 1 knots
   Cost cost = Cost::kTimeAndEffort;
   double effort_weight = 1e-8;  ///< Q = effort_weight * I (the paper's INT value)
