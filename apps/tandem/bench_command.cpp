@@ -6,6 +6,7 @@
 #include "tandem/description/robot.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/ocp.hpp"
+#include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 
 namespace tandem::cli {
@@ -28,18 +29,25 @@ int table1(const std::string& config) {
     dynamics::forward_kinematics(model, ws, q);
     goals.push_back(dynamics::frame_placement(model, ws, tcp));
   }
+  // The paper's Table I beside each row: t_comp ex, mean (s), n_iter ex, mean.
+  struct Paper {
+    double time_ex, time_mean;
+    int iter_ex, iter_mean;
+  };
   struct Row {
     const char* name;
     planner::Cost cost;
     double weight;
+    Paper paper;
   };
-  const Row rows[] = {{"DC+INT+J1", planner::Cost::kTime, 0.0},
-                      {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8}};
+  const Row rows[] = {{"DC+INT+J1", planner::Cost::kTime, 0.0, {1.24, 1.9, 28, 48}},
+                      {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8, {1.36, 4.4, 33, 99}}};
   std::printf(
       "Table I, robot A: 10 seeded random reachable targets from home; N = 40, "
       "trapezoidal collocation, Ipopt (MUMPS, exact Hessian, tol 1e-6)\n");
-  std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s\n", "problem", "t_comp ex", "t_comp mean",
-              "n_it ex", "n_it mean", "t_opt", "TCP path", "solved");
+  std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s   %s\n", "problem", "t_comp ex", "t_comp mean",
+              "n_it ex", "n_it mean", "t_opt", "TCP path", "solved",
+              "paper: t_comp ex, mean, n_it ex, mean");
   for (const Row& row : rows) {
     planner::OcpSettings settings;
     settings.cost = row.cost;
@@ -62,13 +70,27 @@ int table1(const std::string& config) {
       path_sum += planner::verify(problem, s).tcp_path_lengths[0];
     }
     const double n = std::max(solved, 1);
-    std::printf("%-10s %8.1f ms %8.1f ms %8d %8.1f %7.3f s %8.3f m %6d/%zu\n", row.name,
-                1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
-                path_sum / n, solved, goals.size());
+    std::printf(
+        "%-10s %8.1f ms %8.1f ms %8d %8.1f %7.3f s %8.3f m %6d/%zu   %.2f s, %.1f s, %d, %d\n",
+        row.name, 1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
+        path_sum / n, solved, goals.size(), row.paper.time_ex, row.paper.time_mean,
+        row.paper.iter_ex, row.paper.iter_mean);
   }
+  // The paper's cooperative motion (Sec. V B): DC + INT + J2 only, as there.
+  const planner::Scenario panel =
+      planner::load_scenario(config + "/scenarios/cooperative_panel.yaml");
+  const planner::OcpSolution s = planner::solve_ocp(panel.problem, panel.settings);
+  if (s.status != planner::OcpStatus::kSolved) {
+    std::printf("cooperative panel (A + B), DC+INT+J2: not solved: %s\n", s.message.c_str());
+    return 1;
+  }
+  const planner::Verification v = planner::verify(panel.problem, s);
   std::printf(
-      "not yet measured: SA (multiple shooting) and the FD model rows, the cooperative "
-      "scenario\n");
+      "cooperative panel (A + B), DC+INT+J2: t_comp %.1f ms, %d iterations, t_opt %.3f s, "
+      "cooperative error %.1e m / %.1e rad, payload up to %.1f kg   paper: 219 s, t_opt 2.02 s, "
+      "9 kg\n",
+      1e3 * s.solve_time, s.iterations, s.t_opt, v.max_grasp_position_error,
+      v.max_grasp_orientation_error, v.max_payload);
   return 0;
 }
 
