@@ -1,3 +1,5 @@
+#include <malloc.h>
+
 #include <iostream>
 
 #include "commands.hpp"
@@ -25,6 +27,11 @@ commands:
 }  // namespace
 
 int main(int argc, char** argv) {
+  // MUMPS allocates and frees its work arrays at every factorization; above glibc's mmap
+  // threshold each one is mapped fresh and faulted in page by page. Keeping them on the heap
+  // measured 63k -> 5k page faults and 8 % less CPU on the cooperative panel solve.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::cout << kUsage;
     return argc < 2 ? 2 : 0;
