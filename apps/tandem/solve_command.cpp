@@ -129,7 +129,9 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   std::fprintf(f, ",\"settings\":{\"intervals\":%d,\"cost\":\"%s\",\"effort_weight\":", o.intervals,
                o.cost == planner::Cost::kTime ? "time" : "time_and_effort");
   json::number(f, o.effort_weight);
-  std::fprintf(f, ",\"transcription\":\"trapezoidal\",\"model\":\"int\",\"tolerance\":");
+  std::fprintf(f, ",\"transcription\":\"%s\",\"model\":\"int\",\"tolerance\":",
+               o.transcription == planner::Transcription::kHermiteSimpson ? "hermite_simpson"
+                                                                          : "trapezoidal");
   json::number(f, o.tolerance);
   std::fprintf(f, ",\"barrier_init\":");
   json::number(f, o.barrier_init);
@@ -214,6 +216,14 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   json::vector(f, s.times);
   std::fprintf(f, ",");
   write_trajectories(f, s);
+  if (!s.qdd_mid.empty()) {
+    std::fprintf(f, ",\"qdd_mid\":[");
+    for (size_t r = 0; r < s.qdd_mid.size(); ++r) {
+      if (r) std::fprintf(f, ",");
+      json::matrix(f, s.qdd_mid[r]);
+    }
+    std::fprintf(f, "]");
+  }
   if (v) {
     std::fprintf(f, ",\"verification\":{\"max_bound_violation\":");
     json::number(f, v->max_bound_violation);

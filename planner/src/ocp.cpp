@@ -61,7 +61,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       }
     errors_.resize(targets_.size());
     block_ = 3 * nt_;
-    n_ = (K_ + 1) * block_ + K_;
+    hs_ = settings_.transcription == Transcription::kHermiteSimpson;
+    n_ = (K_ + 1) * block_ + K_ + (hs_ ? K_ * nt_ : 0);
     if (settings_.self_collision)
       for (size_t r = 0; r < robots_.size(); ++r) {
         const auto& collision = robots_[r].robot->collision;
@@ -206,6 +207,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     for (int k = 0; k < K_; ++k) {
       x_l[h_index(k)] = 1e-3 / N_;
       x_u[h_index(k)] = settings_.max_final_time / N_;
+      for (size_t r = 0; hs_ && r < robots_.size(); ++r)
+        for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
+          const int im = um_index(k, offset_[r] + j);
+          x_l[im] = -robots_[r].robot->acceleration_limits[j];
+          x_u[im] = robots_[r].robot->acceleration_limits[j];
+        }
     }
     for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
     for (const auto& t : targets_) {
@@ -280,11 +287,15 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
+    for (int k = 0; hs_ && k < K_; ++k)
+      for (int j = 0; j < nt_; ++j)
+        x[um_index(k, j)] = 0.5 * (x[u_index(k, j)] + x[u_index(k + 1, j)]);
     return true;
   }
 
-  // J1 = sum of the interval durations; J2 adds the trapezoidal quadrature of w u^T u over each
-  // interval, h_k w (|u_k|^2 + |u_k+1|^2) / 2.
+  // J1 = sum of the interval durations; J2 adds the quadrature of w u^T u over each interval:
+  // trapezoidal h_k w (|u_k|^2 + |u_k+1|^2) / 2, Simpson h_k w (|u_k|^2 + 4 |u_m|^2 + |u_k+1|^2)
+  // / 6.
   bool eval_f(Index, const Number* x, bool, Number& f) override {
     f = 0.0;
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
@@ -301,9 +312,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       const double h = x[h_index(k)];
       grad[h_index(k)] = 1.0 + (effort ? interval_effort(x, k) : 0.0);
       if (!effort) continue;
+      const double c = hs_ ? 1.0 / 3.0 : 1.0;  // 2 x the end knots' quadrature weight
       for (int j = 0; j < nt_; ++j) {
-        grad[u_index(k, j)] += h * w * x[u_index(k, j)];
-        grad[u_index(k + 1, j)] += h * w * x[u_index(k + 1, j)];
+        grad[u_index(k, j)] += c * h * w * x[u_index(k, j)];
+        grad[u_index(k + 1, j)] += c * h * w * x[u_index(k + 1, j)];
+        if (hs_) grad[um_index(k, j)] += 4.0 / 3.0 * h * w * x[um_index(k, j)];
       }
     }
     return true;
@@ -316,6 +329,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
         g[row] = x[b] - x[a] - 0.5 * h * (x[a + nt_] + x[b + nt_]);
+        if (hs_) {
+          // Simpson with the midpoint state of the cubic through both knots; for u = qdd it is
+          // the exact integral of a control quadratic on the interval.
+          g[row] -= h * h / 12.0 * (x[a + 2 * nt_] - x[b + 2 * nt_]);
+          g[row + nt_] = x[b + nt_] - x[a + nt_] -
+                         h / 6.0 * (x[a + 2 * nt_] + 4.0 * x[um_index(k, j)] + x[b + 2 * nt_]);
+          continue;
+        }
         g[row + nt_] = x[b + nt_] - x[a + nt_] - 0.5 * h * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
     }
@@ -351,18 +372,25 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       const double h = x[h_index(k)];
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
-        // position defect: q_a, q_b, qd_a, qd_b, h_k
+        const double ua = x[a + 2 * nt_], ub = x[b + 2 * nt_];
+        // position defect: q_a, q_b, qd_a, qd_b, h_k (Hermite-Simpson: then u_a, u_b)
         values[e++] = -1.0;
         values[e++] = 1.0;
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * h;
-        values[e++] = -0.5 * (x[a + nt_] + x[b + nt_]);
-        // velocity defect: qd_a, qd_b, u_a, u_b, h_k
+        values[e++] = -0.5 * (x[a + nt_] + x[b + nt_]) - (hs_ ? h / 6.0 * (ua - ub) : 0.0);
+        if (hs_) {
+          values[e++] = -h * h / 12.0;
+          values[e++] = h * h / 12.0;
+        }
+        // velocity defect: qd_a, qd_b, u_a, u_b, h_k (Hermite-Simpson: then u_m)
+        const double um = hs_ ? x[um_index(k, j)] : 0.0;
         values[e++] = -1.0;
         values[e++] = 1.0;
-        values[e++] = -0.5 * h;
-        values[e++] = -0.5 * h;
-        values[e++] = -0.5 * (x[a + 2 * nt_] + x[b + 2 * nt_]);
+        values[e++] = hs_ ? -h / 6.0 : -0.5 * h;
+        values[e++] = hs_ ? -h / 6.0 : -0.5 * h;
+        values[e++] = hs_ ? -(ua + 4.0 * um + ub) / 6.0 : -0.5 * (ua + ub);
+        if (hs_) values[e++] = -4.0 * h / 6.0;
       }
     }
     for (int i = 0; i < P_ * (N_ - 1); ++i) {  // h_k - h_k+1 within each phase
@@ -410,23 +438,36 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     Index e = 0;
     // Defects are bilinear in h_k and the velocities (position rows) or controls (velocity
     // rows): d^2 / dh_k dv = -1 / 2 for both knots of the interval.
+    // Hermite-Simpson adds the h^2 terms of the position rows and the midpoint controls.
     for (int k = 0; k < K_; ++k)
       for (int j = 0; j < nt_; ++j) {
         const double lp = lambda[k * 2 * nt_ + j], lv = lambda[k * 2 * nt_ + nt_ + j];
         values[e++] = -0.5 * lp;  // (h_k, qd_a)
         values[e++] = -0.5 * lp;  // (h_k, qd_b)
-        values[e++] = -0.5 * lv;  // (h_k, u_a)
-        values[e++] = -0.5 * lv;  // (h_k, u_b)
+        if (!hs_) {
+          values[e++] = -0.5 * lv;  // (h_k, u_a)
+          values[e++] = -0.5 * lv;  // (h_k, u_b)
+          continue;
+        }
+        const double h = x[h_index(k)];
+        const double ua = x[u_index(k, j)], ub = x[u_index(k + 1, j)];
+        values[e++] = -h / 6.0 * lp - lv / 6.0;  // (h_k, u_a)
+        values[e++] = h / 6.0 * lp - lv / 6.0;   // (h_k, u_b)
+        values[e++] = -(ua - ub) / 6.0 * lp;     // (h_k, h_k)
+        values[e++] = -4.0 / 6.0 * lv;           // (h_k, u_m)
       }
-    // J2: h_k w (|u_k|^2 + |u_k+1|^2) / 2 per interval.
+    // J2: h_k times the interval's effort rate (see eval_f).
     if (effort)
       for (int k = 0; k < K_; ++k)
         for (int j = 0; j < nt_; ++j) {
-          const double c = obj_factor * w, h = x[h_index(k)];
+          const double c = obj_factor * w * (hs_ ? 1.0 / 3.0 : 1.0), h = x[h_index(k)];
           values[e++] = c * x[u_index(k, j)];      // (h_k, u_k)
           values[e++] = c * x[u_index(k + 1, j)];  // (h_k, u_k+1)
           values[e++] = c * h;                     // (u_k, u_k)
           values[e++] = c * h;                     // (u_k+1, u_k+1)
+          if (!hs_) continue;
+          values[e++] = 4.0 * c * x[um_index(k, j)];  // (h_k, u_m)
+          values[e++] = 4.0 * c * h;                  // (u_m, u_m)
         }
     // Per knot with targets, grasps or collision rows: one dense block per robot, then one
     // coupling block per pair of robots.
@@ -504,6 +545,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       out.q.push_back(std::move(q));
       out.qd.push_back(std::move(qd));
       out.qdd.push_back(std::move(u));
+      if (!hs_) continue;
+      Eigen::MatrixXd mid(K_, nv);
+      for (int k = 0; k < K_; ++k)
+        for (int j = 0; j < nv; ++j) mid(k, j) = x[um_index(k, offset_[r] + j)];
+      out.qdd_mid.push_back(std::move(mid));
     }
     return out;
   }
@@ -634,6 +680,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   /// by linking rows, rather than one per phase, so that every defect row touches only its own
   /// interval's variables and the KKT matrix stays banded for MUMPS.
   int h_index(int k) const { return (K_ + 1) * block_ + k; }
+  /// Hermite-Simpson's control at the middle of interval k (all robots stacked).
+  int um_index(int k, int j) const { return (K_ + 1) * block_ + K_ + k * nt_ + j; }
   const Eigen::VectorXd& phase_start(size_t r, int p) const {
     return p == 0 ? robots_[r].q0 : q_goal_[r][static_cast<size_t>(p - 1)];
   }
@@ -656,11 +704,15 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
   }
 
-  // w (|u_k|^2 + |u_k+1|^2) / 2: the effort rate of interval k, trapezoidal.
+  // The effort rate of interval k: w (|u_k|^2 + |u_k+1|^2) / 2, trapezoidal, or Simpson's
+  // w (|u_k|^2 + 4 |u_m|^2 + |u_k+1|^2) / 6.
   double interval_effort(const Number* x, int k) const {
     const Eigen::Map<const Eigen::VectorXd> ua(x + u_index(k, 0), nt_),
         ub(x + u_index(k + 1, 0), nt_);
-    return 0.5 * settings_.effort_weight * (ua.squaredNorm() + ub.squaredNorm());
+    if (!hs_) return 0.5 * settings_.effort_weight * (ua.squaredNorm() + ub.squaredNorm());
+    const Eigen::Map<const Eigen::VectorXd> um(x + um_index(k, 0), nt_);
+    return settings_.effort_weight *
+           (ua.squaredNorm() + 4.0 * um.squaredNorm() + ub.squaredNorm()) / 6.0;
   }
 
   // Distance of a pair with the robots placed at the current knot; gradients into gradient_.
@@ -734,7 +786,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
         for (int col : {a, b, a + nt_, b + nt_, T}) add(row, col);
+        if (hs_)
+          for (int col : {a + 2 * nt_, b + 2 * nt_}) add(row, col);
         for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, T}) add(row + nt_, col);
+        if (hs_) add(row + nt_, um_index(k, j));
       }
     }
     for (int p = 0; p < P_; ++p)
@@ -784,6 +839,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         add(T, qdb);
         add(T, qda + nt_);
         add(T, qdb + nt_);
+        if (hs_) {
+          add(T, T);
+          add(T, um_index(k, j));
+        }
       }
     }
     if (settings_.cost == Cost::kTimeAndEffort)
@@ -793,6 +852,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           add(h_index(k), u_index(k + 1, j));
           add(u_index(k, j), u_index(k, j));
           add(u_index(k + 1, j), u_index(k + 1, j));
+          if (hs_) {
+            add(h_index(k), um_index(k, j));
+            add(um_index(k, j), um_index(k, j));
+          }
         }
     hessian_knots_.clear();
     for (const auto& t : targets_) hessian_knots_.push_back(t.knot);
@@ -820,6 +883,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   const int N_, P_, K_;
   int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, pose_rows_ = 0;
   int defect_rows_ = 0;  ///< defects, then the rows linking the intervals of each phase
+  bool hs_ = false;      ///< Hermite-Simpson (else trapezoidal)
   std::vector<int> offset_;
   std::vector<dynamics::Workspace> ws_;
   std::vector<Target> targets_;

@@ -42,6 +42,39 @@ TEST(Ocp, BangBangRestToRest) {
   }
 }
 
+// Hermite-Simpson on the same problem: its quadratic control cannot switch inside an interval
+// either, but the error is smaller than trapezoidal's at the same N, and the interpolant that
+// verification resamples meets every knot (the defects are its exact integral).
+TEST(Ocp, HermiteSimpsonBangBangAndItsInterpolant) {
+  const auto robot = test::slider(2.0);
+  const double d = 2.0, exact = 2.0 * std::sqrt(d / 2.0);
+  auto solve = [&](Transcription transcription, int intervals) {
+    dynamics::SE3 goal;
+    goal.p = {d, 0.0, 0.0};
+    OcpSettings settings;
+    settings.cost = Cost::kTime;
+    settings.tolerance = 1e-10;
+    settings.intervals = intervals;
+    settings.transcription = transcription;
+    const OcpSolution s = solve_ocp(
+        {{{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}}, {}}, settings);
+    EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
+    return s;
+  };
+  const OcpSolution hs = solve(Transcription::kHermiteSimpson, 50);
+  const double trapezoidal = solve(Transcription::kTrapezoidal, 50).t_opt;
+  EXPECT_NEAR(hs.t_opt, exact, 1e-3);
+  EXPECT_LT(std::abs(hs.t_opt - exact), std::abs(trapezoidal - exact));
+  ASSERT_EQ(hs.qdd_mid.size(), 1u);
+  Eigen::VectorXd q, qd, qdd;
+  for (Eigen::Index k = 1; k < hs.times.size(); ++k) {
+    // Just before each knot, the interpolant arrives at the knot's values.
+    interpolate(hs, 0, hs.times[k] - 1e-12, q, qd, qdd);
+    EXPECT_NEAR(q[0], hs.q[0](k, 0), 1e-9) << k;
+    EXPECT_NEAR(qd[0], hs.qd[0](k, 0), 1e-9) << k;
+  }
+}
+
 // Waypoints are passed in turn, each phase with its own free duration: through x = 1 on the way
 // to x = 2 the slider keeps its speed (one bang-bang over 2 m), while going to x = 1 and back to
 // x = 0.5 it must stop at the turn (two bang-bangs, over 1 m and 0.5 m).

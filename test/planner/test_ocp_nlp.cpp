@@ -140,6 +140,20 @@ TEST(OcpNlp, DerivativesOfTheRigidCooperativeGrasp) {
   check_scenario("cooperative_panel", 2);
 }
 
+TEST(OcpNlp, DerivativesOfHermiteSimpsonWithEffort) {
+  check_scenario("robot_a_point_to_point", 3, [](Scenario& s) {
+    s.settings.transcription = Transcription::kHermiteSimpson;
+    s.settings.effort_weight = 0.3;  // large enough that a wrong effort term shows
+  });
+}
+
+TEST(OcpNlp, DerivativesOfHermiteSimpsonWithTwoPhasesAndGrasps) {
+  check_scenario("cooperative_panel", 2,
+                 [](Scenario& s) { s.settings.transcription = Transcription::kHermiteSimpson; });
+  check_scenario("robot_a_waypoints", 2,
+                 [](Scenario& s) { s.settings.transcription = Transcription::kHermiteSimpson; });
+}
+
 TEST(OcpNlp, DerivativesOfThePaperCooperativeGrasp) {
   check_scenario("cooperative_panel", 2,
                  [](Scenario& s) { s.problem.grasps[0].form = GraspForm::kPaper; });

@@ -65,6 +65,14 @@ dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t
 /// How the OCP becomes an NLP.
 enum class Transcription {
   kTrapezoidal,  ///< direct collocation (DC), trapezoidal defects
+  /// DC, Hermite-Simpson (compressed: the midpoint state from the cubic through both knots,
+  /// one control variable more per interval); with INT it integrates a piecewise-quadratic
+  /// acceleration exactly. Not the default: measured against trapezoidal (release, one
+  /// thread), robot A 53 -> 84 ms, waypoints 201 -> 251 ms, two robots 0.42 -> 1.36 s, the
+  /// cooperative panel 0.83 -> 1.18 s (22 instead of 25 iterations), t_opt 0.06-0.12 % lower
+  /// because the acceleration quadratic is bounded at knots and midpoints only: between them it
+  /// bulges up to 12 % beyond the limits (verification reports it).
+  kHermiteSimpson,
 };
 
 /// The robots' equations of motion in the OCP.
@@ -125,6 +133,9 @@ struct OcpSolution {
   Eigen::VectorXd times;            ///< knot times from 0 to t_opt, size P N + 1
   /// Per robot, (P N + 1) x nq: positions, velocities, accelerations at the knots.
   std::vector<Eigen::MatrixXd> q, qd, qdd;
+  /// Hermite-Simpson only (else empty): per robot, P N x nq accelerations at the middle of each
+  /// interval.
+  std::vector<Eigen::MatrixXd> qdd_mid;
   /// The initial guess Ipopt started from (phase_durations, q, qd, qdd filled; no status), so
   /// that another solver can start from the same point.
   std::shared_ptr<const OcpSolution> guess;

@@ -44,8 +44,9 @@ struct Verification {
 Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample = 10);
 
 /// The transcription's interpolant at time t (s, within [0, t_opt]): positions, velocities and
-/// accelerations of robot r. Accelerations are linear between knots, velocities their
-/// integral, positions the cubic Hermite of the knot positions and velocities.
+/// accelerations of robot r. Trapezoidal: accelerations linear between knots, velocities their
+/// integral, positions the cubic Hermite of the knot positions and velocities. Hermite-Simpson:
+/// accelerations quadratic through the knots and the midpoint, integrated exactly.
 void interpolate(const OcpSolution& solution, size_t robot, double t, Eigen::VectorXd& q,
                  Eigen::VectorXd& qd, Eigen::VectorXd& qdd);
 
