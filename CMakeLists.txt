@@ -37,6 +37,7 @@ add_subdirectory(messaging)
 add_subdirectory(dynamics)
 add_subdirectory(description)
 add_subdirectory(planner)
+add_subdirectory(sim)
 add_subdirectory(apps)
 
 if(TANDEM_BUILD_TESTS)

@@ -16,6 +16,7 @@ add_subdirectory(net)
 add_subdirectory(dynamics)
 add_subdirectory(description)
 add_subdirectory(planner)
+add_subdirectory(sim)
 add_subdirectory(config)
 add_subdirectory(bench)
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "tandem/dynamics/error.hpp"
@@ -39,8 +40,9 @@ struct ShootingIntegrator::Impl {
   std::optional<dynamics::HybridSplit> split;
   std::unique_ptr<dynamics::Workspace> ws;
 
-  Eigen::VectorXd u;              // the control of the current call
-  Eigen::VectorXd x_derivatives;  // where ws holds the derivatives of qdd
+  Eigen::VectorXd u;                                // the control of the current call
+  std::span<const dynamics::FrameWrench> wrenches;  // of the current call
+  Eigen::VectorXd x_derivatives;                    // where ws holds the derivatives of qdd
   bool derivatives_valid = false;
   bool integrated = false;  // CVODES ran in the last call (not h = 0 or bad input)
 
@@ -86,7 +88,8 @@ struct ShootingIntegrator::Impl {
     if (model == nullptr) {
       xd.tail(nv) = u;
     } else {
-      xd.tail(nv) = dynamics::hybrid_dynamics(*model, *ws, *split, xs.head(nv), xs.tail(nv), u);
+      xd.tail(nv) =
+          dynamics::hybrid_dynamics(*model, *ws, *split, xs.head(nv), xs.tail(nv), u, wrenches);
     }
   }
 
@@ -95,7 +98,8 @@ struct ShootingIntegrator::Impl {
   void update_derivatives(const double* x_in) {
     const Eigen::Map<const Eigen::VectorXd> xs(x_in, nx());
     if (derivatives_valid && xs == x_derivatives) return;
-    dynamics::hybrid_dynamics_derivatives(*model, *ws, *split, xs.head(nv), xs.tail(nv), u);
+    dynamics::hybrid_dynamics_derivatives(*model, *ws, *split, xs.head(nv), xs.tail(nv), u,
+                                          wrenches);
     x_derivatives = xs;
     derivatives_valid = true;
   }
@@ -187,8 +191,10 @@ void ShootingIntegrator::Impl::setup() {
   check(SUNContext_Create(nullptr, &context), "SUNContext_Create");
   y = check(N_VNew_Serial(nx(), context), "N_VNew_Serial");
   N_VConst(0.0, y);
-  yS = check(N_VCloneVectorArray(ns(), y), "N_VCloneVectorArray");
-  for (int j = 0; j < ns(); ++j) N_VConst(0.0, yS[j]);
+  if (settings.sensitivities) {
+    yS = check(N_VCloneVectorArray(ns(), y), "N_VCloneVectorArray");
+    for (int j = 0; j < ns(); ++j) N_VConst(0.0, yS[j]);
+  }
   jacobian = check(SUNDenseMatrix(nx(), nx(), context), "SUNDenseMatrix");
   linear_solver = check(SUNLinSol_Dense(y, jacobian, context), "SUNLinSol_Dense");
   cvode = check(CVodeCreate(settings.method == LinearMultistep::kBdf ? CV_BDF : CV_ADAMS, context),
@@ -201,6 +207,7 @@ void ShootingIntegrator::Impl::setup() {
   check(CVodeSetMaxNumSteps(cvode, settings.max_steps), "CVodeSetMaxNumSteps");
   check(CVodeSetLinearSolver(cvode, linear_solver, jacobian), "CVodeSetLinearSolver");
   check(CVodeSetJacFn(cvode, jacobian_callback), "CVodeSetJacFn");
+  if (!settings.sensitivities) return;
   check(CVodeSensInit(cvode, ns(), corrector(), sensitivity_callback, yS), "CVodeSensInit");
   std::vector<double> abstol(static_cast<size_t>(ns()), settings.atol);  // CVODES copies it
   check(CVodeSensSStolerances(cvode, settings.rtol, abstol.data()), "CVodeSensSStolerances");
@@ -241,7 +248,8 @@ int ShootingIntegrator::nv() const {
 }
 
 ShootingStatus ShootingIntegrator::integrate(const Eigen::Ref<const Eigen::VectorXd>& x0,
-                                             const Eigen::Ref<const Eigen::VectorXd>& u, double h) {
+                                             const Eigen::Ref<const Eigen::VectorXd>& u, double h,
+                                             std::span<const dynamics::FrameWrench> wrenches) {
   Impl& s = *impl_;
   s.message[0] = '\0';
   s.integrated = false;
@@ -256,8 +264,14 @@ ShootingStatus ShootingIntegrator::integrate(const Eigen::Ref<const Eigen::Vecto
                   "shooting integrator: x0 and u must be finite and h finite and >= 0 (h = %g)", h);
     return ShootingStatus::kInvalidInput;
   }
+  if (!wrenches.empty() && s.model == nullptr) {
+    std::snprintf(s.message.data(), s.message.size(),
+                  "shooting integrator: the integrator chain takes no wrenches");
+    return ShootingStatus::kInvalidInput;
+  }
   s.u = u;
-  s.derivatives_valid = false;  // they were for another control
+  s.wrenches = wrenches;
+  s.derivatives_valid = false;  // they were for another control or other wrenches
   if (h == 0.0) {
     s.x = x0;
     s.dx_dx0.setIdentity();
@@ -266,7 +280,7 @@ ShootingStatus ShootingIntegrator::integrate(const Eigen::Ref<const Eigen::Vecto
     return ShootingStatus::kSuccess;
   }
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(s.y), s.nx()) = x0;
-  for (int j = 0; j < s.ns(); ++j) {
+  for (int j = 0; s.settings.sensitivities && j < s.ns(); ++j) {
     Eigen::Map<Eigen::VectorXd> sj(N_VGetArrayPointer(s.yS[j]), s.nx());
     sj.setZero();
     if (j < s.nx()) sj[j] = 1.0;
@@ -274,14 +288,14 @@ ShootingStatus ShootingIntegrator::integrate(const Eigen::Ref<const Eigen::Vecto
   s.integrated = true;
   // The stop time makes CVODES step exactly to h instead of interpolating past it.
   int flag = CVodeReInit(s.cvode, 0.0, s.y);
-  if (flag >= 0) flag = CVodeSensReInit(s.cvode, s.corrector(), s.yS);
+  if (flag >= 0 && s.settings.sensitivities) flag = CVodeSensReInit(s.cvode, s.corrector(), s.yS);
   if (flag >= 0) flag = CVodeSetStopTime(s.cvode, h);
   sunrealtype t = 0.0;
   if (flag >= 0) flag = CVode(s.cvode, h, s.y, &t, CV_NORMAL);
-  if (flag >= 0) flag = CVodeGetSens(s.cvode, &t, s.yS);
+  if (flag >= 0 && s.settings.sensitivities) flag = CVodeGetSens(s.cvode, &t, s.yS);
   if (flag < 0) return s.failed(flag);
   s.x = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(s.y), s.nx());
-  for (int j = 0; j < s.ns(); ++j) {
+  for (int j = 0; s.settings.sensitivities && j < s.ns(); ++j) {
     const Eigen::Map<const Eigen::VectorXd> sj(N_VGetArrayPointer(s.yS[j]), s.nx());
     if (j < s.nx())
       s.dx_dx0.col(j) = sj;
@@ -313,7 +327,8 @@ ShootingIntegrator::Statistics ShootingIntegrator::statistics() const {
   if (!impl_->integrated) return out;
   CVodeGetNumSteps(impl_->cvode, &out.steps);
   CVodeGetNumRhsEvals(impl_->cvode, &out.rhs_evaluations);
-  CVodeGetSensNumRhsEvals(impl_->cvode, &out.sensitivity_rhs_evaluations);
+  if (impl_->settings.sensitivities)
+    CVodeGetSensNumRhsEvals(impl_->cvode, &out.sensitivity_rhs_evaluations);
   CVodeGetNumJacEvals(impl_->cvode, &out.jacobian_evaluations);
   return out;
 }

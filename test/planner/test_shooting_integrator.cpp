@@ -9,6 +9,7 @@
 #include "allocation_probe.hpp"
 #include "expect_error.hpp"
 #include "tandem/dynamics/energy.hpp"
+#include "tandem/dynamics/hybrid_dynamics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/planner/shooting_integrator.hpp"
 #include "test_problems.hpp"
@@ -198,6 +199,38 @@ TEST(ShootingIntegrator, CallsDoNotAllocate) {
   }
   EXPECT_EQ(fd.integrate(x0.head(n), u, 0.05), ShootingStatus::kInvalidInput);
   EXPECT_EQ(tandem::testing::allocation_count() - before, 0);
+}
+
+// A simulator's step: without sensitivities the states are the same, and external wrenches
+// reach the dynamics (the end state's derivative is f with the wrench).
+TEST(ShootingIntegrator, StatesOnlyAndWrenches) {
+  const auto robot = test::robot("robot_a");
+  const auto& model = *robot.model;
+  const int n = model.nv();
+  const dynamics::HybridSplit none(model, {});
+  ShootingSettings states_only;
+  states_only.sensitivities = false;
+  ShootingIntegrator with(robot.model, none), without(robot.model, none, states_only);
+  Eigen::VectorXd x0(2 * n);
+  x0 << *robot.home, Eigen::VectorXd::Constant(n, 0.1);
+  dynamics::Workspace ws(model);
+  const Eigen::VectorXd u = dynamics::gravity_torques(model, ws, *robot.home);
+  ASSERT_EQ(with.integrate(x0, u, 0.05), ShootingStatus::kSuccess) << with.message();
+  ASSERT_EQ(without.integrate(x0, u, 0.05), ShootingStatus::kSuccess) << without.message();
+  EXPECT_LT((with.x() - without.x()).norm(), 1e-7);
+  EXPECT_EQ(without.statistics().sensitivity_rhs_evaluations, 0);
+  dynamics::FrameWrench weight;
+  weight.frame = robot.tcp_frames[0];
+  weight.wrench.head<3>() = 5.0 * model.gravity();
+  const std::vector<dynamics::FrameWrench> wrenches = {weight};
+  ASSERT_EQ(without.integrate(x0, u, 0.05, wrenches), ShootingStatus::kSuccess);
+  const Eigen::VectorXd x = without.x();
+  const Eigen::VectorXd expected =
+      dynamics::hybrid_dynamics(model, ws, none, x.head(n), x.tail(n), u, wrenches);
+  EXPECT_LT((without.dx_dh().tail(n) - expected).norm(), 1e-9 * (1.0 + expected.norm()));
+  EXPECT_GT((x - with.x()).norm(), 1e-4);  // the weight pulls the arm down
+  ShootingIntegrator chain(n);
+  EXPECT_EQ(chain.integrate(x0, u, 0.05, wrenches), ShootingStatus::kInvalidInput);
 }
 
 TEST(ShootingIntegrator, BadInputIsAStatus) {

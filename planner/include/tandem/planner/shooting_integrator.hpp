@@ -10,9 +10,11 @@
 // malloc, integrate() then makes no heap allocation.
 #include <Eigen/Core>
 #include <memory>
+#include <span>
 
 #include "tandem/dynamics/hybrid_split.hpp"
 #include "tandem/dynamics/model.hpp"
+#include "tandem/dynamics/workspace.hpp"
 
 namespace tandem::planner {
 
@@ -38,6 +40,8 @@ struct ShootingSettings {
   /// sensitivities are less accurate than the tolerances say.
   bool sensitivity_error_control = true;
   long max_steps = 20000;  ///< CVODES steps per interval
+  /// false: states only (a simulator's step), dx_dx0() and dx_du() are not computed.
+  bool sensitivities = true;
 
   /// Throws tandem::Error naming the field for a non-positive or non-finite value.
   void validate() const;
@@ -68,11 +72,13 @@ class ShootingIntegrator {
   int nx() const { return 2 * nv(); }
   int nu() const { return nv(); }
 
-  /// Integrates from x0 (size nx) with the control u (size nu) over h >= 0 seconds. On success
-  /// x(), dx_dx0(), dx_du() and dx_dh() hold the results; never throws (it runs inside NLP
-  /// callbacks), bad input is a status with message().
+  /// Integrates from x0 (size nx) with the control u (size nu) over h >= 0 seconds, FD with
+  /// the external `wrenches` (world-aligned, at frames; kept by reference during the call). On
+  /// success x(), dx_dx0(), dx_du() and dx_dh() hold the results; never throws (it runs inside
+  /// NLP callbacks), bad input is a status with message().
   ShootingStatus integrate(const Eigen::Ref<const Eigen::VectorXd>& x0,
-                           const Eigen::Ref<const Eigen::VectorXd>& u, double h);
+                           const Eigen::Ref<const Eigen::VectorXd>& u, double h,
+                           std::span<const dynamics::FrameWrench> wrenches = {});
 
   const Eigen::VectorXd& x() const;       ///< x(h), size nx
   const Eigen::MatrixXd& dx_dx0() const;  ///< nx x nx
