@@ -48,22 +48,29 @@ RobotSimulator::RobotSimulator(const description::RobotDescription& robot,
   x_ = Eigen::VectorXd::Zero(2 * model.nv());
 }
 
-std::string RobotSimulator::set_trajectory(const planner::OcpSolution& plan, size_t index,
-                                           double start_time) {
-  const int nv = robot_.model->nv();
+std::string check_plan(const planner::OcpSolution& plan, size_t index, int nv) {
   const Eigen::Index knots = plan.times.size();
   if (index >= plan.q.size() || index >= plan.qd.size() || index >= plan.qdd.size())
     return "the plan has no robot " + std::to_string(index);
   const auto &Q = plan.q[index], &V = plan.qd[index], &A = plan.qdd[index];
   if (knots < 2 || Q.rows() != knots || V.rows() != knots || A.rows() != knots || Q.cols() != nv ||
       V.cols() != nv || A.cols() != nv)
-    return "the plan's sizes do not match robot '" + robot_.name + "' (" + std::to_string(nv) +
+    return "the plan's sizes do not match the robot (" + std::to_string(nv) +
            " joints, at least 2 knots)";
-  if (!Q.allFinite() || !V.allFinite() || !A.allFinite() || !plan.times.allFinite() ||
-      !std::isfinite(start_time))
+  if (!Q.allFinite() || !V.allFinite() || !A.allFinite() || !plan.times.allFinite())
     return "the plan has non-finite values";
   for (Eigen::Index k = 0; k + 1 < knots; ++k)
     if (!(plan.times[k + 1] > plan.times[k])) return "the plan's knot times do not increase";
+  return "";
+}
+
+std::string RobotSimulator::set_trajectory(const planner::OcpSolution& plan, size_t index,
+                                           double start_time) {
+  std::string error = check_plan(plan, index, robot_.model->nv());
+  if (error.empty() && !std::isfinite(start_time)) error = "the plan's start time is not finite";
+  if (!error.empty()) return "robot '" + robot_.name + "': " + error;
+  const Eigen::Index knots = plan.times.size();
+  const auto &Q = plan.q[index], &V = plan.qd[index], &A = plan.qdd[index];
   plan_ = planner::OcpSolution();
   plan_.times = plan.times;
   plan_.t_opt = plan.times[knots - 1];

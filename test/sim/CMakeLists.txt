@@ -1,3 +1,14 @@
-tandem_add_gtest(test_sim test_robot_simulator.cpp)
+tandem_add_gtest(test_sim test_robot_simulator.cpp test_mock_robots.cpp)
 target_link_libraries(test_sim PRIVATE tandem::sim tandem_test_allocation_probe)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/test/planner)
+
+# The executable over UDP multicast, in a private network namespace (tools/netns-run).
+add_test(NAME sim.cli_udpm_in_private_namespace
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:tandem-sim>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml --duration 0.5 --speed 0)
+set_tests_properties(sim.cli_udpm_in_private_namespace PROPERTIES
+  PASS_REGULAR_EXPRESSION "0.500 s simulated, 0 plans received, 200 states published")
+add_test(NAME sim.cli_bad_option COMMAND tandem-sim
+  ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml --drop 2)
+set_tests_properties(sim.cli_bad_option PROPERTIES
+  PASS_REGULAR_EXPRESSION "drop_probability in \\[0, 1\\]")

@@ -26,6 +26,10 @@ struct SimulatorSettings {
   }();
 };
 
+/// Empty when robot `index` of `plan` can be tracked by a robot of nv joints; otherwise why not
+/// (sizes, non-finite values, knot times not increasing).
+std::string check_plan(const planner::OcpSolution& plan, size_t index, int nv);
+
 /// Simulates one robot. Not copyable (it owns a CVODE integrator); step() allocates nothing.
 class RobotSimulator {
  public:

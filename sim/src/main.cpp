@@ -1,0 +1,149 @@
+// tandem-sim: the robots of a scenario as mock robots over LCM (see mock_robots.hpp).
+#include <malloc.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "tandem/dynamics/error.hpp"
+#include "tandem/sim/mock_robots.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t stop = 0;
+
+const char* kUsage =
+    "usage: tandem-sim SCENARIO.yaml [options]\n"
+    "  --lcm URL            LCM provider (default: $TANDEM_LCM_URL, else memq://)\n"
+    "  --duration S         simulated seconds to run (default: until SIGINT/SIGTERM)\n"
+    "  --speed X            simulated seconds per wall second, 0 = as fast as possible (1)\n"
+    "  --rate HZ            robot_state_t per robot and second (200)\n"
+    "  --noise Q QD         standard deviations on published q and qd (0 0)\n"
+    "  --latency S          from measurement to publication (0)\n"
+    "  --drop P             probability that a state message is dropped (0)\n"
+    "  --payload KG         mass at the TCPs, unknown to the controller (0)\n"
+    "  --impulse T R J DQD  at simulated time T add DQD to joint J's velocity of robot R\n"
+    "  --seed N             for noise and drops (1)\n"
+    "  --start-utime US     utime of simulated time 0 (default: the wall clock at start)\n"
+    "  --state-channel C, --trajectory-channel C\n";
+
+double number(const std::string& s, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
+    throw tandem::Error(std::string("tandem-sim: ") + what + ": '" + s + "' is not a number");
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // As in `tandem`: keep large work arrays on the heap.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  try {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.empty() || args[0] == "--help") {
+      std::cerr << kUsage;
+      return args.empty() ? 2 : 0;
+    }
+    const char* env_url = std::getenv("TANDEM_LCM_URL");
+    std::string url = env_url ? env_url : "memq://";
+    double duration = -1.0, speed = 1.0;
+    struct Impulse {
+      double t;
+      std::string robot, joint;
+      double dqd;
+      bool done = false;
+    };
+    std::vector<Impulse> impulses;
+    tandem::sim::MockRobotsSettings settings;
+    settings.start_utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+    for (size_t i = 1; i < args.size(); ++i) {
+      auto value = [&](const char* what) {
+        if (i + 1 >= args.size())
+          throw tandem::Error(std::string("tandem-sim: ") + what + " needs a value");
+        return args[++i];
+      };
+      const std::string& a = args[i];
+      if (a == "--lcm")
+        url = value("--lcm");
+      else if (a == "--duration")
+        duration = number(value("--duration"), "--duration");
+      else if (a == "--speed")
+        speed = number(value("--speed"), "--speed");
+      else if (a == "--rate")
+        settings.publish_rate = number(value("--rate"), "--rate");
+      else if (a == "--noise") {
+        settings.position_noise = number(value("--noise"), "--noise");
+        settings.velocity_noise = number(value("--noise"), "--noise");
+      } else if (a == "--latency")
+        settings.latency = number(value("--latency"), "--latency");
+      else if (a == "--drop")
+        settings.drop_probability = number(value("--drop"), "--drop");
+      else if (a == "--payload")
+        settings.simulator.payload_mass = number(value("--payload"), "--payload");
+      else if (a == "--seed")
+        settings.seed = static_cast<unsigned>(number(value("--seed"), "--seed"));
+      else if (a == "--start-utime")
+        settings.start_utime =
+            static_cast<int64_t>(number(value("--start-utime"), "--start-utime"));
+      else if (a == "--state-channel")
+        settings.state_channel = value("--state-channel");
+      else if (a == "--trajectory-channel")
+        settings.trajectory_channel = value("--trajectory-channel");
+      else if (a == "--impulse") {
+        Impulse imp;
+        imp.t = number(value("--impulse"), "--impulse T");
+        imp.robot = value("--impulse");
+        imp.joint = value("--impulse");
+        imp.dqd = number(value("--impulse"), "--impulse DQD");
+        impulses.push_back(imp);
+      } else {
+        std::cerr << "tandem-sim: unknown option '" << a << "'\n" << kUsage;
+        return 2;
+      }
+    }
+    const tandem::planner::Scenario scenario = tandem::planner::load_scenario(args[0]);
+    lcm::LCM lcm(url);
+    if (!lcm.good()) throw tandem::Error("tandem-sim: cannot open LCM at '" + url + "'");
+    tandem::sim::MockRobots robots(lcm, scenario, settings);
+    std::signal(SIGINT, [](int) { stop = 1; });
+    std::signal(SIGTERM, [](int) { stop = 1; });
+    const auto wall_start = std::chrono::steady_clock::now();
+    size_t reported = 0;
+    while (!stop && (duration < 0.0 || robots.time() < duration)) {
+      for (auto& imp : impulses) {
+        if (imp.done || robots.time() < imp.t) continue;
+        imp.done = true;
+        for (size_t r = 0; r < robots.size(); ++r) {
+          const auto& d = scenario.problem.robots[r].robot;
+          if (d->name != imp.robot) continue;
+          Eigen::VectorXd dqd = Eigen::VectorXd::Zero(d->model->nv());
+          dqd[d->model->joint_id(imp.joint)] = imp.dqd;
+          robots.add_velocity(r, dqd);
+        }
+      }
+      const bool ok = robots.step();
+      for (; reported < robots.errors().size(); ++reported)
+        std::fprintf(stderr, "tandem-sim: %s\n", robots.errors()[reported].c_str());
+      if (!ok) return 1;
+      if (speed > 0.0)
+        std::this_thread::sleep_until(wall_start +
+                                      std::chrono::duration<double>(robots.time() / speed));
+    }
+    std::printf(
+        "tandem-sim: %.3f s simulated, %d plans received, %d states published, %zu "
+        "messages refused\n",
+        robots.time(), robots.plans_received(), robots.states_published(), robots.errors().size());
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+}
