@@ -54,9 +54,16 @@ void publish(lcm::LCM& lcm, const tandem::trajectory_t& msg) {
   lcm.publish("TANDEM_TRAJECTORY", bytes.data(), static_cast<unsigned>(bytes.size()));
 }
 
+// Every robot_state_t published on `lcm`.
 struct StateLog {
+  explicit StateLog(lcm::LCM& lcm)
+      : subscriber(
+            lcm, "TANDEM_ROBOT_STATE",
+            [this](const tandem::robot_state_t& m, const std::string&) { states.push_back(m); },
+            [this](const std::string& e, const std::string&) { errors.push_back(e); }) {}
   std::vector<tandem::robot_state_t> states;
   std::vector<std::string> errors;
+  messaging::CheckedSubscriber<tandem::robot_state_t> subscriber;
 };
 
 TEST(MockRobots, TrackAPlanSentOverLcmToItsTarget) {
@@ -64,11 +71,7 @@ TEST(MockRobots, TrackAPlanSentOverLcmToItsTarget) {
   const planner::OcpSolution plan = planner::solve_ocp(s.problem, s.settings);
   ASSERT_EQ(plan.status, planner::OcpStatus::kSolved) << plan.message;
   lcm::LCM lcm("memq://");
-  StateLog log;
-  messaging::CheckedSubscriber<tandem::robot_state_t> states(
-      lcm, "TANDEM_ROBOT_STATE",
-      [&](const tandem::robot_state_t& m, const std::string&) { log.states.push_back(m); },
-      [&](const std::string& e, const std::string&) { log.errors.push_back(e); });
+  StateLog log(lcm);
   MockRobotsSettings settings;
   settings.start_utime = 1'000'000;
   MockRobots robots(lcm, s, settings);
@@ -126,11 +129,7 @@ TEST(MockRobots, FaultsAreSeededAndDeterministic) {
   const planner::Scenario s = scenario("two_robots_meet");
   auto run = [&](unsigned seed) {
     lcm::LCM lcm("memq://");
-    StateLog log;
-    messaging::CheckedSubscriber<tandem::robot_state_t> states(
-        lcm, "TANDEM_ROBOT_STATE",
-        [&](const tandem::robot_state_t& m, const std::string&) { log.states.push_back(m); },
-        [&](const std::string& e, const std::string&) { log.errors.push_back(e); });
+    StateLog log(lcm);
     MockRobotsSettings settings;
     settings.seed = seed;
     settings.position_noise = 1e-3;
