@@ -52,9 +52,13 @@ Attempt run(const dynamics::Model& model, dynamics::Workspace& ws,
     residual(model, ws, targets, q, e, J, a.position_error, a.orientation_error);
     if (a.position_error < o.position_tolerance && a.orientation_error < o.orientation_tolerance)
       break;
-    // Levenberg-Marquardt step in joint space: (J^T J + lambda I) dq = J^T e.
+    // Levenberg-Marquardt step in joint space: (J^T J + lambda W) dq = J^T e; for a redundant
+    // robot it tends to the W-weighted least-norm step.
     Eigen::MatrixXd A = J.transpose() * J;
-    A.diagonal().array() += o.damping;
+    if (o.joint_weights.size() == model.nv())
+      A.diagonal() += o.damping * o.joint_weights;
+    else
+      A.diagonal().array() += o.damping;
     Eigen::VectorXd dq = A.ldlt().solve(J.transpose() * e);
     const double step = dq.lpNorm<Eigen::Infinity>();
     if (step > 0.5) dq *= 0.5 / step;  // trust region: linearisation holds for small steps

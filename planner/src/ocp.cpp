@@ -989,6 +989,15 @@ dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t
 
 namespace {
 
+// Inverse kinematics for the guess moves the joints that are quick to move: a joint's step
+// costs 1 / its acceleration limit, so a redundant robot reaches with its arm rather than its
+// platform, as the time-optimal motion does.
+IkOptions guess_ik_options(const description::RobotDescription& robot) {
+  IkOptions o;
+  o.joint_weights = robot.acceleration_limits.cwiseInverse();
+  return o;
+}
+
 // With grasps, a joint-space blend would tear the workpiece apart: the holding robots follow
 // instead each first holder's TCP along a smooth pose blend (positions on a line, rotations on
 // the geodesic, both timed by 3 s^2 - 2 s^3), the other holders where the grasp puts them, by
@@ -1019,8 +1028,11 @@ std::vector<Eigen::MatrixXd> track_grasps(const OcpProblem& problem, int interva
       tracked[r].resize(K + 1, robots[r].robot->model->nv());
       tracked[r].row(0) = robots[r].q0.transpose();
     }
-  IkOptions local;
-  local.restarts = 0;  // stay on the branch of the previous knot
+  std::vector<IkOptions> local;
+  for (const auto& r : robots) {
+    local.push_back(guess_ik_options(*r.robot));
+    local.back().restarts = 0;  // stay on the branch of the previous knot
+  }
   for (int p = 0; p < phases; ++p) {
     // Every own target of a holding robot, from its pose at the phase start.
     std::vector<std::pair<size_t, FrameTarget>> from, to;
@@ -1061,7 +1073,8 @@ std::vector<Eigen::MatrixXd> track_grasps(const OcpProblem& problem, int interva
         if (!holds[r]) continue;
         const Eigen::VectorXd seed = tracked[r].row(k - 1).transpose();
         tracked[r].row(k) =
-            (at[r].empty() ? seed : solve_ik(*robots[r].robot->model, ws[r], at[r], seed, local).q)
+            (at[r].empty() ? seed
+                           : solve_ik(*robots[r].robot->model, ws[r], at[r], seed, local[r]).q)
                 .transpose();
       }
     }
@@ -1129,7 +1142,7 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
       std::vector<FrameTarget> at_w;
       for (const auto& t : ik_targets[i])
         if (t.waypoint == w) at_w.push_back(t);
-      const IkResult ik = solve_ik(*r.robot->model, ws, at_w, seed);
+      const IkResult ik = solve_ik(*r.robot->model, ws, at_w, seed, guess_ik_options(*r.robot));
       if (!ik.converged) {
         std::ostringstream s;
         s << "robot '" << r.robot->name << "': waypoint " << w

@@ -65,3 +65,36 @@ INSTANTIATE_TEST_SUITE_P(Robots, Ik, ::testing::Values("robot_a.yaml", "robot_b.
 
 }  // namespace
 }  // namespace tandem::planner
+
+namespace tandem::planner {
+namespace {
+
+// Joint weights steer a redundant robot: with the platform's steps expensive, a reach is done
+// with less platform motion (the guess of the OCP weights joints by 1 / acceleration limit).
+TEST(IkWeights, ExpensiveJointsMoveLess) {
+  const auto robot = description::load_robot_description(std::string(TANDEM_SOURCE_DIR) +
+                                                         "/config/robots/robot_a.yaml");
+  const auto& model = *robot.model;
+  dynamics::Workspace ws(model);
+  dynamics::forward_kinematics(model, ws, *robot.home);
+  FrameTarget target{robot.tcp_frames[0],
+                     dynamics::frame_placement(model, ws, robot.tcp_frames[0])};
+  target.pose.p += Eigen::Vector3d(0.25, 0.15, -0.1);
+  IkOptions uniform, weighted;
+  weighted.joint_weights = Eigen::VectorXd::Ones(model.nv());
+  for (const char* j : {"base_x", "base_y", "base_yaw", "lift"})
+    weighted.joint_weights[model.joint_id(j)] = 100.0;
+  const IkResult a = solve_ik(model, ws, {target}, *robot.home, uniform);
+  const IkResult b = solve_ik(model, ws, {target}, *robot.home, weighted);
+  ASSERT_TRUE(a.converged && b.converged);
+  auto platform_motion = [&](const Eigen::VectorXd& q) {
+    double sum = 0.0;
+    for (const char* j : {"base_x", "base_y", "base_yaw", "lift"})
+      sum += std::abs(q[model.joint_id(j)] - (*robot.home)[model.joint_id(j)]);
+    return sum;
+  };
+  EXPECT_LT(platform_motion(b.q), 0.5 * platform_motion(a.q));
+}
+
+}  // namespace
+}  // namespace tandem::planner

@@ -25,6 +25,9 @@ struct IkOptions {
   double orientation_tolerance = 1e-6;  ///< rad
   double damping = 1e-3;                ///< Levenberg-Marquardt damping (m or rad)^2
   unsigned seed = 1;                    ///< for the random restarts
+  /// Per joint (size nv), how much moving it costs against the others in the damping: a
+  /// redundant robot then moves the cheap joints. Empty: all alike.
+  Eigen::VectorXd joint_weights;
 };
 
 struct IkResult {
