@@ -4,48 +4,9 @@
 
 #include "tandem/dynamics/error.hpp"
 #include "tandem/messaging/checked.hpp"
+#include "tandem/planner/plan_message.hpp"
 
 namespace tandem::sim {
-
-std::string plan_from_message(const tandem::robot_trajectory_t& msg, const dynamics::Model& model,
-                              planner::OcpSolution& plan) {
-  const int nv = model.nv();
-  const int knots = msg.num_knots;
-  if (msg.num_joints != nv)
-    return "robot '" + msg.robot_id + "': " + std::to_string(msg.num_joints) +
-           " joints, expected " + std::to_string(nv);
-  // Message joint i is model joint column[i].
-  std::vector<int> column(static_cast<size_t>(nv), -1);
-  std::vector<bool> seen(static_cast<size_t>(nv), false);
-  for (int i = 0; i < nv; ++i) {
-    const std::string& name = msg.joint_names[static_cast<size_t>(i)];
-    int j = -1;
-    for (int k = 0; k < nv; ++k)
-      if (model.joint(k).name == name) j = k;
-    if (j < 0 || seen[static_cast<size_t>(j)])
-      return "robot '" + msg.robot_id + "': joint '" + name + "' is " +
-             (j < 0 ? "unknown" : "listed twice");
-    seen[static_cast<size_t>(j)] = true;
-    column[static_cast<size_t>(i)] = j;
-  }
-  plan = planner::OcpSolution();
-  plan.times.resize(knots);
-  Eigen::MatrixXd q(knots, nv), qd(knots, nv), qdd(knots, nv);
-  for (int k = 0; k < knots; ++k) {
-    plan.times[k] = msg.t[static_cast<size_t>(k)];
-    for (int i = 0; i < nv; ++i) {
-      const int j = column[static_cast<size_t>(i)];
-      q(k, j) = msg.q[static_cast<size_t>(k)][static_cast<size_t>(i)];
-      qd(k, j) = msg.qd[static_cast<size_t>(k)][static_cast<size_t>(i)];
-      qdd(k, j) = msg.qdd[static_cast<size_t>(k)][static_cast<size_t>(i)];
-    }
-  }
-  plan.q = {q};
-  plan.qd = {qd};
-  plan.qdd = {qdd};
-  plan.t_opt = knots > 0 ? plan.times[knots - 1] : 0.0;
-  return "";
-}
 
 MockRobots::MockRobots(lcm::LCM& lcm, const planner::Scenario& scenario,
                        const MockRobotsSettings& settings)
@@ -91,7 +52,7 @@ void MockRobots::on_trajectory(const tandem::trajectory_t& msg) {
       return;
     }
     planner::OcpSolution plan;
-    std::string error = plan_from_message(entry, *robots_[index].description->model, plan);
+    std::string error = planner::plan_from_message(entry, *robots_[index].description->model, plan);
     if (error.empty()) error = check_plan(plan, 0, robots_[index].description->model->nv());
     if (!error.empty()) {
       errors_.push_back("plan " + std::to_string(msg.plan_id) + ": " + error);

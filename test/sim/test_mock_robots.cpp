@@ -3,8 +3,11 @@
 // every unusable message is refused with a reason while the robots keep holding.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/messaging/checked.hpp"
+#include "tandem/planner/plan_message.hpp"
 #include "tandem/sim/mock_robots.hpp"
 
 namespace tandem::sim {
@@ -15,37 +18,16 @@ planner::Scenario scenario(const std::string& name) {
                                 ".yaml");
 }
 
-// The plan of every robot of `s` as a message, the joints of each in reverse order (the
-// simulator matches them by name).
+// The plan of every robot of `s` as the planner sends it, the joints of each in reverse order
+// (the simulator matches them by name).
 tandem::trajectory_t message(const planner::Scenario& s, const planner::OcpSolution& plan,
                              int64_t start_utime) {
-  tandem::trajectory_t msg{};
-  msg.plan_id = 7;
-  msg.start_utime = start_utime;
-  for (size_t r = 0; r < s.problem.robots.size(); ++r) {
-    const auto& model = *s.problem.robots[r].robot->model;
-    tandem::robot_trajectory_t t{};
-    t.robot_id = s.problem.robots[r].robot->name;
-    t.num_joints = model.nv();
-    t.num_knots = static_cast<int32_t>(plan.times.size());
-    for (int j = model.nv() - 1; j >= 0; --j) t.joint_names.push_back(model.joint(j).name);
-    for (Eigen::Index k = 0; k < plan.times.size(); ++k) {
-      t.t.push_back(plan.times[k]);
-      std::vector<double> q, qd, qdd, tau;
-      for (int j = model.nv() - 1; j >= 0; --j) {
-        q.push_back(plan.q[r](k, j));
-        qd.push_back(plan.qd[r](k, j));
-        qdd.push_back(plan.qdd[r](k, j));
-        tau.push_back(0.0);
-      }
-      t.q.push_back(q);
-      t.qd.push_back(qd);
-      t.qdd.push_back(qdd);
-      t.tau.push_back(tau);
-    }
-    msg.robots.push_back(t);
+  tandem::trajectory_t msg = planner::trajectory_message(s.problem, plan, 7, 1, 0, start_utime);
+  for (auto& r : msg.robots) {
+    std::reverse(r.joint_names.begin(), r.joint_names.end());
+    for (auto* rows : {&r.q, &r.qd, &r.qdd, &r.tau})
+      for (auto& row : *rows) std::reverse(row.begin(), row.end());
   }
-  msg.num_robots = static_cast<int32_t>(msg.robots.size());
   return msg;
 }
 

@@ -30,11 +30,6 @@ struct MockRobotsSettings {
   std::string trajectory_channel = "TANDEM_TRAJECTORY";
 };
 
-/// The plan of one robot from a message: joints matched by name to the model's order; an error
-/// in words (unknown or missing joints, sizes, non-finite values), or empty.
-std::string plan_from_message(const tandem::robot_trajectory_t& msg, const dynamics::Model& model,
-                              planner::OcpSolution& plan);
-
 class MockRobots {
  public:
   /// The robots of `scenario`, at their starts. Throws tandem::Error for bad settings.
