@@ -7,5 +7,5 @@ add_executable(tandem
   tandem/solve_command.cpp
   tandem/bench_command.cpp)
 target_link_libraries(tandem PRIVATE tandem::planner tandem::description tandem::dynamics
-                                     tandem::warnings)
+                                     tandem::messaging PkgConfig::LCM tandem::warnings)
 target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

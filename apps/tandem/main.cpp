@@ -12,10 +12,11 @@ constexpr const char* kUsage = R"(usage: tandem COMMAND [ARGS]
 commands:
   demo [--config DIR]        load both robots of config/robots, print their models, and solve
                              a time-optimal reach of robot A
-  solve SCENARIO.yaml [--csv FILE] [--json FILE]
+  solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL]
                              solve a scenario's OCP, print t_opt, iterations, solve time and the
                              verification at 10x the grid; --csv writes the trajectory, --json
-                             the whole problem (every number) and the result
+                             the whole problem (every number) and the result, --publish sends
+                             the plan once as trajectory_t on $TANDEM_LCM_URL (for tandem-sim)
   bench table1               the paper's Table I for robot A: solve time, iterations, t_opt
                              over 10 seeded random reachable targets (rows implemented so far)
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)

@@ -1,10 +1,15 @@
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <lcm/lcm-cpp.hpp>
 
 #include "commands.hpp"
 #include "json.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/messaging/checked.hpp"
+#include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
@@ -245,22 +250,45 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
 
 }  // namespace
 
+// Sends the plan once as trajectory_t, to start now: the robots (tandem-sim) follow it without a
+// planner daemon.
+void publish(const std::string& channel, const planner::Scenario& scenario,
+             const planner::OcpSolution& s) {
+  const char* env = std::getenv("TANDEM_LCM_URL");
+  const std::string url = env ? env : "memq://";
+  lcm::LCM lcm(url);
+  if (!lcm.good()) throw Error("cannot open LCM at '" + url + "'");
+  const int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  const std::vector<std::uint8_t> bytes =
+      messaging::encode_to_vector(planner::trajectory_message(scenario.problem, s, 1, 0, now, now));
+  if (lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size())) != 0)
+    throw Error("publishing on '" + channel + "' at '" + url + "' failed");
+  std::printf("plan published on %s (%zu bytes) at %s\n", channel.c_str(), bytes.size(),
+              url.c_str());
+}
+
 int solve_command(const Args& args) {
-  std::string scenario_file, csv, json_file;
+  std::string scenario_file, csv, json_file, channel;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--csv" && i + 1 < args.size()) {
       csv = args[++i];
     } else if (args[i] == "--json" && i + 1 < args.size()) {
       json_file = args[++i];
+    } else if (args[i] == "--publish" && i + 1 < args.size()) {
+      channel = args[++i];
     } else if (scenario_file.empty() && args[i].rfind("--", 0) != 0) {
       scenario_file = args[i];
     } else {
-      std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE]\n";
+      std::cerr
+          << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL]\n";
       return 2;
     }
   }
   if (scenario_file.empty()) {
-    std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE]\n";
+    std::cerr
+        << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL]\n";
     return 2;
   }
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
@@ -300,6 +328,7 @@ int solve_command(const Args& args) {
     write_csv(csv, scenario, s);
     std::printf("trajectory written to %s\n", csv.c_str());
   }
+  if (!channel.empty()) publish(channel, scenario, s);
   return 0;
 }
 
