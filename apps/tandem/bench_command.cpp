@@ -30,18 +30,25 @@ int table1(const std::string& config) {
   }
   struct Row {
     const char* name;
+    planner::DynamicsModel model;
     planner::Cost cost;
-    double weight;
+    double weight;  ///< Q = weight I: the paper's 1e-8 on accelerations (INT), 1e-2 on torques (FD)
   };
-  const Row rows[] = {{"DC+INT+J1", planner::Cost::kTime, 0.0},
-                      {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8}};
+  using planner::Cost;
+  using planner::DynamicsModel;
+  const Row rows[] = {{"DC+INT+J1", DynamicsModel::kIntegrator, Cost::kTime, 0.0},
+                      {"DC+INT+J2", DynamicsModel::kIntegrator, Cost::kTimeAndEffort, 1e-8},
+                      {"DC+FD+J1", DynamicsModel::kForwardDynamics, Cost::kTime, 0.0},
+                      {"DC+FD+J2", DynamicsModel::kForwardDynamics, Cost::kTimeAndEffort, 1e-2}};
   std::printf(
       "Table I, robot A: 10 seeded random reachable targets from home; N = 40, "
-      "trapezoidal collocation, Ipopt (MUMPS, exact Hessian, tol 1e-6)\n");
+      "trapezoidal collocation, Ipopt (MUMPS, tol 1e-6; exact Hessian with INT, limited-memory "
+      "with FD)\n");
   std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s\n", "problem", "t_comp ex", "t_comp mean",
               "n_it ex", "n_it mean", "t_opt", "TCP path", "solved");
   for (const Row& row : rows) {
     planner::OcpSettings settings;
+    settings.model = row.model;
     settings.cost = row.cost;
     settings.effort_weight = row.weight;
     double time_sum = 0.0, iter_sum = 0.0, topt_sum = 0.0, path_sum = 0.0;
@@ -66,9 +73,7 @@ int table1(const std::string& config) {
                 1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
                 path_sum / n, solved, goals.size());
   }
-  std::printf(
-      "not yet measured: SA (multiple shooting) and the FD model rows, the cooperative "
-      "scenario\n");
+  std::printf("not yet measured: SA (multiple shooting), the cooperative scenario\n");
   return 0;
 }
 

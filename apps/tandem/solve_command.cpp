@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 
 #include "commands.hpp"
 #include "json.hpp"
@@ -26,14 +27,15 @@ const char* status_name(planner::OcpStatus s) {
   return "?";
 }
 
-// One row per knot: t, then q, qd, qdd of every robot, with a header naming each column.
+// One row per knot: t, then q, qd, qdd, u (the controls) of every robot, with a header naming each
+// column.
 void write_csv(const std::string& path, const planner::Scenario& scenario,
                const planner::OcpSolution& s) {
   std::ofstream out(path);
   if (!out) throw Error(path + ": cannot write the CSV file");
   out << "t";
   for (const auto& r : scenario.problem.robots)
-    for (const char* kind : {"q", "qd", "qdd"})
+    for (const char* kind : {"q", "qd", "qdd", "u"})
       for (const auto& j : r.robot->model->joints())
         out << "," << r.robot->name << "." << kind << "." << j.name;
   out << "\n";
@@ -41,7 +43,7 @@ void write_csv(const std::string& path, const planner::Scenario& scenario,
   for (Eigen::Index k = 0; k < s.times.size(); ++k) {
     out << s.times[k];
     for (size_t r = 0; r < scenario.problem.robots.size(); ++r)
-      for (const Eigen::MatrixXd* m : {&s.q[r], &s.qd[r], &s.qdd[r]})
+      for (const Eigen::MatrixXd* m : {&s.q[r], &s.qd[r], &s.qdd[r], &s.u[r]})
         for (Eigen::Index j = 0; j < m->cols(); ++j) out << "," << (*m)(k, j);
     out << "\n";
   }
@@ -68,11 +70,12 @@ void write_groups(std::FILE* f, const dynamics::Model& model,
   std::fprintf(f, "]");
 }
 
-// "q", "qd", "qdd": per robot, knot after knot.
+// "q", "qd", "qdd", "u" (the controls: qdd with INT, platform accelerations and arm efforts
+// with FD): per robot, knot after knot.
 void write_trajectories(std::FILE* f, const planner::OcpSolution& s) {
   const std::pair<const char*, const std::vector<Eigen::MatrixXd>*> parts[] = {
-      {"q", &s.q}, {"qd", &s.qd}, {"qdd", &s.qdd}};
-  for (size_t i = 0; i < 3; ++i) {
+      {"q", &s.q}, {"qd", &s.qd}, {"qdd", &s.qdd}, {"u", &s.u}};
+  for (size_t i = 0; i < std::size(parts); ++i) {
     std::fprintf(f, i ? ",\"%s\":[" : "\"%s\":[", parts[i].first);
     for (size_t r = 0; r < parts[i].second->size(); ++r) {
       if (r) std::fprintf(f, ",");
@@ -129,7 +132,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   std::fprintf(f, ",\"settings\":{\"intervals\":%d,\"cost\":\"%s\",\"effort_weight\":", o.intervals,
                o.cost == planner::Cost::kTime ? "time" : "time_and_effort");
   json::number(f, o.effort_weight);
-  std::fprintf(f, ",\"transcription\":\"trapezoidal\",\"model\":\"int\",\"tolerance\":");
+  std::fprintf(f, ",\"transcription\":\"trapezoidal\",\"model\":\"%s\",\"tolerance\":",
+               o.model == planner::DynamicsModel::kForwardDynamics ? "fd" : "int");
   json::number(f, o.tolerance);
   std::fprintf(f, ",\"barrier_init\":");
   json::number(f, o.barrier_init);
@@ -157,6 +161,11 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
     for (int j = 0; j < model.nv(); ++j) {
       if (j) std::fprintf(f, ",");
       json::string(f, model.joint(j).name);
+    }
+    std::fprintf(f, "],\"platform_joints\":[");
+    for (size_t j = 0; j < robot.platform_joints.size(); ++j) {
+      if (j) std::fprintf(f, ",");
+      json::string(f, model.joint(robot.platform_joints[j]).name);
     }
     std::fprintf(f, "],\"lower\":");
     json::vector(f, model.lower_limits());

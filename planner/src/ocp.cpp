@@ -14,6 +14,8 @@
 
 #include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/hybrid_dynamics.hpp"
+#include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
 
@@ -24,15 +26,17 @@ using Ipopt::Index;
 using Ipopt::Number;
 
 // Variables, knot after knot: [q (nt), qd (nt), u (nt)] for k = 0..K (K = P N intervals, P
-// phases of N), then the phase durations T_0..T_(P-1). The robots are stacked in each block
-// (robot r at offset_[r]), so every defect row touches one joint; interval k lasts T_(k / N) / N.
-// Constraints: trapezoidal defects (2 nt per interval), then per target its position (3 rows)
-// and, when prescribed, quaternion vector (3) and branch inequality (1) at the knot ending its
-// phase, then the grasp links (each other holder against the first: 3 position rows, rigid, or
-// 1 distance row, paper, then 3 orientation rows) at knots 1..K, then the sphere pairs (11),
-// self and inter-robot, of the active set: (knot, pair) rows, knots 1..K (knot 0 is the fixed
-// start). solve_ocp screens the pairs: only those close along the current trajectory enter, and
-// pairs found close after a solve are added before solving again.
+// phases of N), then the interval durations h_0..h_(K-1). The robots are stacked in each block
+// (robot r at offset_[r]), so with INT every defect row touches one joint; with FD (u: platform
+// accelerations and arm efforts) a velocity defect row touches all of its robot's q, qd, u at
+// both knots of its interval. Constraints: trapezoidal defects (2 nt per interval: positions,
+// then velocities), the rows keeping the intervals of each phase equal, then per target its
+// position (3 rows) and, when prescribed, quaternion vector (3) and branch inequality (1) at the
+// knot ending its phase, then the grasp links (each other holder against the first: 3 position
+// rows, rigid, or 1 distance row, paper, then 3 orientation rows) at knots 1..K, then the sphere
+// pairs (11), self and inter-robot, of the active set: (knot, pair) rows, knots 1..K (knot 0 is the
+// fixed start). solve_ocp screens the pairs: only those close along the current trajectory enter,
+// and pairs found close after a solve are added before solving again.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
@@ -51,6 +55,16 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       offset_.push_back(nt_);
       nt_ += r.robot->model->nv();
       ws_.emplace_back(*r.robot->model);
+      dynamics_ws_.emplace_back(*r.robot->model);
+      split_.emplace_back(*r.robot->model, r.robot->platform_joints);
+    }
+    if (fd()) {
+      fd_qdd_.setZero((K_ + 1) * nt_);
+      for (int k = 0; k <= K_; ++k)
+        for (const auto& r : robots_) {
+          const int nv = r.robot->model->nv();
+          fd_jacobian_.push_back(Eigen::MatrixXd::Zero(nv, 3 * nv));
+        }
     }
     defect_rows_ = K_ * 2 * nt_ + P_ * (N_ - 1);
     for (size_t r = 0; r < robots_.size(); ++r)
@@ -198,8 +212,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           const bool at_rest = k == 0 || k == K_;
           x_l[iq + nt_] = at_rest ? 0.0 : -joint.velocity_limit;
           x_u[iq + nt_] = at_rest ? 0.0 : joint.velocity_limit;
-          x_l[iq + 2 * nt_] = -acc[j];
-          x_u[iq + 2 * nt_] = acc[j];
+          // FD drives the arm joints by effort, INT every joint by acceleration.
+          const double u_max = fd() && !split_[r].is_platform(j) ? joint.effort_limit : acc[j];
+          x_l[iq + 2 * nt_] = -u_max;
+          x_u[iq + 2 * nt_] = u_max;
         }
       }
     }
@@ -280,6 +296,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
+    if (fd()) fd_controls_from_accelerations(x);
     return true;
   }
 
@@ -310,14 +327,17 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    if (fd() && !fd_accelerations(x)) return false;
     for (int k = 0; k < K_; ++k) {
       const double h = x[h_index(k)];
       for (int j = 0; j < nt_; ++j) {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
         g[row] = x[b] - x[a] - 0.5 * h * (x[a + nt_] + x[b + nt_]);
-        g[row + nt_] = x[b + nt_] - x[a + nt_] - 0.5 * h * (x[a + 2 * nt_] + x[b + 2 * nt_]);
+        if (!fd())
+          g[row + nt_] = x[b + nt_] - x[a + nt_] - 0.5 * h * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
+      if (fd()) fd_defects(x, k, g);
     }
     for (int p = 0; p < P_; ++p)
       for (int i = 0; i + 1 < N_; ++i) {
@@ -347,6 +367,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       return true;
     }
     Index e = 0;
+    if (fd() && !fd_derivatives(x)) return false;
     for (int k = 0; k < K_; ++k) {
       const double h = x[h_index(k)];
       for (int j = 0; j < nt_; ++j) {
@@ -357,6 +378,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * (x[a + nt_] + x[b + nt_]);
+        if (fd()) continue;
         // velocity defect: qd_a, qd_b, u_a, u_b, h_k
         values[e++] = -1.0;
         values[e++] = 1.0;
@@ -364,6 +386,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         values[e++] = -0.5 * h;
         values[e++] = -0.5 * (x[a + 2 * nt_] + x[b + 2 * nt_]);
       }
+      if (fd()) fd_defect_jacobian(x, k, values, e);
     }
     for (int i = 0; i < P_ * (N_ - 1); ++i) {  // h_k - h_k+1 within each phase
       values[e++] = 1.0;
@@ -405,6 +428,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       }
       return true;
     }
+    if (fd()) return false;  // no structure: solve_ocp approximates the FD Hessian
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
     const double w = settings_.effort_weight;
     Index e = 0;
@@ -479,8 +503,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
   /// The knot times and per-robot trajectories of the variables x.
-  OcpSolution trajectory(const Number* x) const {
+  OcpSolution trajectory(const Number* x) {
     OcpSolution out;
+    out.model = settings_.model;
     out.phase_durations.resize(P_);
     out.phase_durations.setZero();
     for (int k = 0; k < K_; ++k) out.phase_durations[k / N_] += x[h_index(k)];
@@ -491,6 +516,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     out.q.clear();
     out.qd.clear();
     out.qdd.clear();
+    out.u.clear();
     for (size_t r = 0; r < robots_.size(); ++r) {
       const int nv = robots_[r].robot->model->nv();
       Eigen::MatrixXd q(K_ + 1, nv), qd(K_ + 1, nv), u(K_ + 1, nv);
@@ -501,9 +527,17 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           qd(k, j) = x[iq + nt_];
           u(k, j) = x[iq + 2 * nt_];
         }
+      Eigen::MatrixXd qdd = u;
+      if (fd())
+        for (int k = 0; k <= K_; ++k)
+          qdd.row(k) = dynamics::hybrid_dynamics(*robots_[r].robot->model, dynamics_ws_[r],
+                                                 split_[r], q.row(k).transpose(),
+                                                 qd.row(k).transpose(), u.row(k).transpose())
+                           .transpose();
       out.q.push_back(std::move(q));
       out.qd.push_back(std::move(qd));
-      out.qdd.push_back(std::move(u));
+      out.qdd.push_back(std::move(qdd));
+      out.u.push_back(std::move(u));
     }
     return out;
   }
@@ -723,6 +757,113 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
+  bool fd() const { return settings_.model == DynamicsModel::kForwardDynamics; }
+
+  // Robot r's positions, velocities and controls at knot k.
+  struct KnotState {
+    Eigen::Map<const Eigen::VectorXd> q, qd, u;
+    bool finite() const { return q.allFinite() && qd.allFinite() && u.allFinite(); }
+  };
+  KnotState knot_state(const Number* x, size_t r, int k) const {
+    const int nv = robots_[r].robot->model->nv();
+    const Number* q = x + q_index(k, static_cast<int>(r), 0);
+    return {Eigen::Map<const Eigen::VectorXd>(q, nv),
+            Eigen::Map<const Eigen::VectorXd>(q + nt_, nv),
+            Eigen::Map<const Eigen::VectorXd>(q + 2 * nt_, nv)};
+  }
+
+  // FD: the accelerations of every robot at every knot into fd_qdd_; false on a non-finite
+  // iterate.
+  bool fd_accelerations(const Number* x) {
+    for (int k = 0; k <= K_; ++k)
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        const KnotState s = knot_state(x, r, k);
+        if (!s.finite()) return false;
+        fd_qdd_.segment(k * nt_ + offset_[r], s.q.size()) = dynamics::hybrid_dynamics(
+            *robots_[r].robot->model, dynamics_ws_[r], split_[r], s.q, s.qd, s.u);
+      }
+    return fd_qdd_.allFinite();
+  }
+
+  // FD: as fd_accelerations, and the accelerations' derivatives [d/dq, d/dqd, d/du] of every
+  // robot at every knot into fd_jacobian_.
+  bool fd_derivatives(const Number* x) {
+    for (int k = 0; k <= K_; ++k)
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        const KnotState s = knot_state(x, r, k);
+        if (!s.finite()) return false;
+        dynamics::Workspace& ws = dynamics_ws_[r];
+        dynamics::hybrid_dynamics_derivatives(*robots_[r].robot->model, ws, split_[r], s.q, s.qd,
+                                              s.u);
+        const Eigen::Index nv = s.q.size();
+        fd_qdd_.segment(k * nt_ + offset_[r], nv) = ws.qdd;
+        Eigen::MatrixXd& D = fd_jacobian_[static_cast<size_t>(k) * robots_.size() + r];
+        D.leftCols(nv) = ws.dqdd_dq;
+        D.middleCols(nv, nv) = ws.dqdd_dqd;
+        D.rightCols(nv) = ws.dqdd_du;
+      }
+    return fd_qdd_.allFinite();
+  }
+
+  // FD velocity defects of interval k, qd_k+1 - qd_k - h_k / 2 (a(x_k, u_k) + a(x_k+1, u_k+1)),
+  // from fd_qdd_.
+  void fd_defects(const Number* x, int k, Number* g) const {
+    const double h = x[h_index(k)];
+    for (int j = 0; j < nt_; ++j) {
+      const int a = k * block_ + nt_ + j, b = a + block_;
+      g[k * 2 * nt_ + nt_ + j] =
+          x[b] - x[a] - 0.5 * h * (fd_qdd_[k * nt_ + j] + fd_qdd_[(k + 1) * nt_ + j]);
+    }
+  }
+
+  // The Jacobian of fd_defects(k) from fd_jacobian_, in fd_structure's order.
+  void fd_defect_jacobian(const Number* x, int k, Number* values, Index& e) const {
+    const double h = x[h_index(k)];
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const int nv = robots_[r].robot->model->nv();
+      for (int i = 0; i < nv; ++i) {
+        for (int knot : {k, k + 1}) {
+          const Eigen::MatrixXd& D = fd_jacobian_[static_cast<size_t>(knot) * robots_.size() + r];
+          const double sign = knot == k ? -1.0 : 1.0;
+          for (int c = 0; c < 3 * nv; ++c)
+            values[e++] = -0.5 * h * D(i, c) + (c == nv + i ? sign : 0.0);
+        }
+        const int j = offset_[r] + i;
+        values[e++] = -0.5 * (fd_qdd_[k * nt_ + j] + fd_qdd_[(k + 1) * nt_ + j]);
+      }
+    }
+  }
+
+  // FD velocity defect rows of interval k: per robot and joint, the robot's q, qd, u at knot k,
+  // then at knot k + 1, then h_k.
+  void fd_structure(int k) {
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const int nv = robots_[r].robot->model->nv();
+      for (int i = 0; i < nv; ++i) {
+        const int row = k * 2 * nt_ + nt_ + offset_[r] + i;
+        for (int knot : {k, k + 1})
+          for (int part = 0; part < 3; ++part)
+            for (int c = 0; c < nv; ++c) {
+              jac_rows_.push_back(row);
+              jac_cols_.push_back(q_index(knot, static_cast<int>(r), c) + part * nt_);
+            }
+        jac_rows_.push_back(row);
+        jac_cols_.push_back(h_index(k));
+      }
+    }
+  }
+
+  // FD guess: the controls that give the guess's accelerations (held in the u slots).
+  void fd_controls_from_accelerations(Number* x) {
+    for (int k = 0; k <= K_; ++k)
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        const KnotState s = knot_state(x, r, k);
+        const Eigen::VectorXd& u = dynamics::hybrid_inverse_dynamics(
+            *robots_[r].robot->model, dynamics_ws_[r], split_[r], s.q, s.qd, s.u);
+        std::copy(u.data(), u.data() + u.size(), x + q_index(k, static_cast<int>(r), 0) + 2 * nt_);
+      }
+  }
+
   void build_jacobian_structure() {
     auto add = [this](int row, int col) {
       jac_rows_.push_back(row);
@@ -734,8 +875,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         const int a = k * block_ + j, b = a + block_;
         const int row = k * 2 * nt_ + j;
         for (int col : {a, b, a + nt_, b + nt_, T}) add(row, col);
-        for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, T}) add(row + nt_, col);
+        if (!fd())
+          for (int col : {a + nt_, b + nt_, a + 2 * nt_, b + 2 * nt_, T}) add(row + nt_, col);
       }
+      if (fd()) fd_structure(k);
     }
     for (int p = 0; p < P_; ++p)
       for (int i = 0; i + 1 < N_; ++i) {
@@ -765,8 +908,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
   }
 
-  // Lower triangle (row >= column), in eval_h's order.
+  // Lower triangle (row >= column), in eval_h's order; none for FD, whose Hessian Ipopt
+  // approximates.
   void build_hessian_structure() {
+    if (fd()) return;
     auto add = [this](int row, int col) {
       hess_rows_.push_back(std::max(row, col));
       hess_cols_.push_back(std::min(row, col));
@@ -822,6 +967,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   int defect_rows_ = 0;  ///< defects, then the rows linking the intervals of each phase
   std::vector<int> offset_;
   std::vector<dynamics::Workspace> ws_;
+  std::vector<dynamics::Workspace> dynamics_ws_;  ///< FD: per robot, for the hybrid dynamics
+  std::vector<dynamics::HybridSplit> split_;      ///< per robot, its platform joints
+  Eigen::VectorXd fd_qdd_;  ///< FD: accelerations at every knot, (K + 1) nt, scratch
+  /// FD: per knot and robot (index k R + r), [d qdd/dq, d qdd/dqd, d qdd/du], nv x 3 nv, scratch.
+  std::vector<Eigen::MatrixXd> fd_jacobian_;
   std::vector<Target> targets_;
   std::vector<PoseError> errors_;
   std::vector<Index> jac_rows_, jac_cols_;
@@ -1112,8 +1262,9 @@ OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
   app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
   app->Options()->SetNumericValue("mu_init", settings.barrier_init);
   app->Options()->SetIntegerValue("mumps_pivot_order", settings.mumps_pivot_order);
-  app->Options()->SetStringValue("hessian_approximation",
-                                 settings.exact_hessian ? "exact" : "limited-memory");
+  // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
+  const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
+  app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     failed.status = OcpStatus::kSolverFailed;
     failed.message = "Ipopt could not be initialised";

@@ -120,8 +120,10 @@ void load_settings(const YamlField& f, OcpSettings& s) {
     const std::string m = v->as_string();
     if (m == "int")
       s.model = DynamicsModel::kIntegrator;
+    else if (m == "fd")
+      s.model = DynamicsModel::kForwardDynamics;
     else
-      v->fail("'" + m + "': expected int");
+      v->fail("'" + m + "': expected int or fd");
   }
   if (auto v = f.optional("tolerance")) s.tolerance = v->as_double(1e-12, 1.0);
   if (auto v = f.optional("max_iterations")) s.max_iterations = v->as_int(1, 100000);

@@ -1,5 +1,6 @@
 #include "tandem/planner/verification.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -78,7 +79,13 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
         const std::pair<double, const char*> excess[] = {
             {std::max(joint.lower - q[j], q[j] - joint.upper), "position"},
             {std::abs(qd[j]) - joint.velocity_limit, "velocity"},
-            {std::abs(qdd[j]) - robot.acceleration_limits[j], "acceleration"}};
+            // FD limits only the platform joints' accelerations; the arm's are the torque ratio's.
+            {solution.model == DynamicsModel::kForwardDynamics &&
+                     std::find(robot.platform_joints.begin(), robot.platform_joints.end(), j) ==
+                         robot.platform_joints.end()
+                 ? 0.0
+                 : std::abs(qdd[j]) - robot.acceleration_limits[j],
+             "acceleration"}};
         for (const auto& [amount, kind] : excess)
           if (amount > v.max_bound_violation) {
             v.max_bound_violation = amount;

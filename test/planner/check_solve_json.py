@@ -19,8 +19,12 @@ for i, robot in enumerate(d["robots"]):
     nv = len(robot["joints"])
     for key in ("lower", "upper", "velocity", "acceleration", "effort", "q0"):
         assert len(robot[key]) == nv, key
-    q, qd = r["q"][i], r["qd"][i]
+    q, qd, u = r["q"][i], r["qd"][i], r["u"][i]
     assert len(q) == n + 1 and all(len(row) == nv for row in q)
+    assert len(u) == n + 1 and all(len(row) == nv for row in u)
+    assert all(j in robot["joints"] for j in robot["platform_joints"])
+    if d["settings"]["model"] == "int":  # the controls are the accelerations
+        assert u == r["qdd"][i]
     assert max(abs(a - b) for a, b in zip(q[0], robot["q0"])) < 1e-12
     assert max(abs(v) for v in qd[0] + qd[-1]) < 1e-12
     assert robot["self_groups"] and robot["self_pairs"]

@@ -1,10 +1,13 @@
 // Every derivative Ipopt is given, against central finite differences of the functions, through
 // the TNLP interface itself: the cost gradient, the constraint Jacobian and the Lagrangian
-// Hessian, on small problems that hold every constraint family (defects, targets with
-// orientation, grasps of both forms, self and inter-robot collisions).
+// Hessian, on small problems that hold every constraint family (defects of both dynamics models,
+// targets with orientation, grasps of both forms, self and inter-robot collisions). The FD model
+// has no Hessian (Ipopt approximates it), so its checks stop at the Jacobian.
 #include <gtest/gtest.h>
 
+#include <iomanip>
 #include <random>
+#include <sstream>
 
 #include "tandem/planner/ocp_nlp.hpp"
 #include "tandem/planner/scenario.hpp"
@@ -19,7 +22,9 @@ struct Sparse {
   std::vector<double> values;
 };
 
-void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
+/// `hessian`: also check the Lagrangian Hessian (false for NLPs solved with Ipopt's
+/// limited-memory approximation, which have none).
+void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x, bool hessian = true) {
   Index n, m, nnz_j, nnz_h;
   Ipopt::TNLP::IndexStyleEnum style;
   ASSERT_TRUE(nlp.get_nlp_info(n, m, nnz_j, nnz_h, style));
@@ -66,15 +71,17 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
   const Sparse J = jacobian(x);
   Eigen::MatrixXd Jd = Eigen::MatrixXd::Zero(m, n);
   for (size_t e = 0; e < J.values.size(); ++e) Jd(J.rows[e], J.cols[e]) += J.values[e];
+  Eigen::MatrixXd Hd = Eigen::MatrixXd::Zero(n, n);
   Sparse H;
   H.rows.resize(static_cast<size_t>(nnz_h));
   H.cols.resize(static_cast<size_t>(nnz_h));
   H.values.resize(static_cast<size_t>(nnz_h));
-  ASSERT_TRUE(nlp.eval_h(n, nullptr, true, obj_factor, m, lambda.data(), true, nnz_h, H.rows.data(),
-                         H.cols.data(), nullptr));
-  ASSERT_TRUE(nlp.eval_h(n, x.data(), true, obj_factor, m, lambda.data(), true, nnz_h, nullptr,
-                         nullptr, H.values.data()));
-  Eigen::MatrixXd Hd = Eigen::MatrixXd::Zero(n, n);
+  if (hessian) {
+    ASSERT_TRUE(nlp.eval_h(n, nullptr, true, obj_factor, m, lambda.data(), true, nnz_h,
+                           H.rows.data(), H.cols.data(), nullptr));
+    ASSERT_TRUE(nlp.eval_h(n, x.data(), true, obj_factor, m, lambda.data(), true, nnz_h, nullptr,
+                           nullptr, H.values.data()));
+  }
   for (size_t e = 0; e < H.values.size(); ++e) {
     ASSERT_GE(H.rows[e], H.cols[e]) << "Hessian entries must be in the lower triangle";
     Hd(H.rows[e], H.cols[e]) += H.values[e];
@@ -98,6 +105,7 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
       if (e > worst_j) worst_j = e;
       EXPECT_LT(e, 1e-6) << "Jacobian row " << i << " column " << j;
     }
+    if (!hessian) continue;
     const std::vector<double> lp = lagrangian_gradient(xp), lm = lagrangian_gradient(xm);
     for (Index i = 0; i < n; ++i) {
       const double fd = (lp[static_cast<size_t>(i)] - lm[static_cast<size_t>(i)]) / (2 * h);
@@ -107,8 +115,13 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
     }
   }
   EXPECT_LT(worst_f, 1e-6);
-  ::testing::Test::RecordProperty("worst_jacobian", std::to_string(worst_j));
-  ::testing::Test::RecordProperty("worst_hessian", std::to_string(worst_h));
+  auto scientific = [](double v) {
+    std::ostringstream s;
+    s << std::scientific << std::setprecision(2) << v;
+    return s.str();
+  };
+  ::testing::Test::RecordProperty("worst_jacobian", scientific(worst_j));
+  if (hessian) ::testing::Test::RecordProperty("worst_hessian", scientific(worst_h));
 }
 
 void check_scenario(const std::string& name, int intervals,
@@ -121,7 +134,7 @@ void check_scenario(const std::string& name, int intervals,
   std::string error;
   const Ipopt::SmartPtr<Ipopt::TNLP> nlp = make_ocp_nlp(s.problem, s.settings, guess, error);
   ASSERT_TRUE(Ipopt::IsValid(nlp)) << error;
-  check_derivatives(*nlp, guess);
+  check_derivatives(*nlp, guess, s.settings.model != DynamicsModel::kForwardDynamics);
 }
 
 TEST(OcpNlp, DerivativesOfAReachWithOrientation) {
@@ -143,6 +156,27 @@ TEST(OcpNlp, DerivativesOfTheRigidCooperativeGrasp) {
 TEST(OcpNlp, DerivativesOfThePaperCooperativeGrasp) {
   check_scenario("cooperative_panel", 2,
                  [](Scenario& s) { s.problem.grasps[0].form = GraspForm::kPaper; });
+}
+
+// FD: the velocity defects through the hybrid dynamics' derivatives, which touch every joint of
+// a robot at both knots; platform joints by acceleration, arm joints by torque.
+TEST(OcpNlp, ForwardDynamicsDerivativesOfAReach) {
+  check_scenario("robot_a_point_to_point", 3,
+                 [](Scenario& s) { s.settings.model = DynamicsModel::kForwardDynamics; });
+}
+
+TEST(OcpNlp, ForwardDynamicsDerivativesOfTwoRobotsWithTimeOnly) {
+  check_scenario("two_robots_meet", 2, [](Scenario& s) {
+    s.settings.model = DynamicsModel::kForwardDynamics;
+    s.settings.cost = Cost::kTime;
+  });
+}
+
+TEST(OcpNlp, ForwardDynamicsDerivativesOfTheCooperativePanel) {
+  check_scenario("cooperative_panel", 2, [](Scenario& s) {
+    s.settings.model = DynamicsModel::kForwardDynamics;
+    s.settings.effort_weight = 1e-2;
+  });
 }
 
 }  // namespace

@@ -24,18 +24,21 @@ inline dynamics::SE3 reach_from_home(const description::RobotDescription& robot,
   return goal;
 }
 
-// One prismatic joint along x, velocity limit far away: rest-to-rest in minimum time over d with
-// |qdd| <= a is bang-bang with t_f = 2 sqrt(d / a).
-inline description::RobotDescription slider(double a_max) {
+// One prismatic joint along x (horizontal: gravity does not act along it), a cart of 1 kg,
+// velocity limit far away: rest-to-rest in minimum time over d with |qdd| <= a (INT) is
+// bang-bang with t_f = 2 sqrt(d / a); with |force| <= effort (FD: not a platform joint, so driven
+// by its force) t_f = 2 sqrt(d m / effort).
+inline description::RobotDescription slider(double a_max, double effort = 100.0) {
   description::RobotDescription robot;
   robot.name = "slider";
-  robot.model = dynamics::build_model_from_urdf_string(R"(<robot name='slider'>
+  robot.model = dynamics::build_model_from_urdf_string("<robot name='slider'>" + std::string(R"(
     <link name='world'/>
     <link name='cart'><inertial><mass value='1'/>
       <inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>
     <link name='tool'/>
     <joint name='x' type='prismatic'><parent link='world'/><child link='cart'/>
-      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='100' effort='100'/></joint>
+      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='100' effort=')") +
+                                                           std::to_string(effort) + R"('/></joint>
     <joint name='tool_joint' type='fixed'><parent link='cart'/><child link='tool'/></joint>
   </robot>)",
                                                        "slider");

@@ -29,16 +29,26 @@ TEST(Scenario, PointToPointLoadsAndSolves) {
   EXPECT_EQ(solution.status, OcpStatus::kSolved) << solution.message;
 }
 
-void expect_error(const std::function<void(YAML::Node&)>& edit, const std::string& fragment) {
+// The point-to-point scenario edited by `edit`, written to a temporary file.
+std::filesystem::path edited_scenario(const std::function<void(YAML::Node&)>& edit) {
   YAML::Node doc = YAML::LoadFile(kScenarios + "robot_a_point_to_point.yaml");
   doc["robots"][0]["description"] = std::string(TANDEM_SOURCE_DIR) + "/config/robots/robot_a.yaml";
   edit(doc);
   const auto path = std::filesystem::temp_directory_path() /
                     ("tandem_scenario_" + std::to_string(::getpid()) + ".yaml");
-  {
-    std::ofstream out(path);
-    out << doc;
-  }
+  std::ofstream out(path);
+  out << doc;
+  return path;
+}
+
+TEST(Scenario, DynamicsModelIsParsed) {
+  const auto path = edited_scenario([](YAML::Node& d) { d["ocp"]["model"] = "fd"; });
+  EXPECT_EQ(load_scenario(path.string()).settings.model, DynamicsModel::kForwardDynamics);
+  std::filesystem::remove(path);
+}
+
+void expect_error(const std::function<void(YAML::Node&)>& edit, const std::string& fragment) {
+  const auto path = edited_scenario(edit);
   try {
     load_scenario(path.string());
     ADD_FAILURE() << "expected an error containing '" << fragment << "'";
@@ -53,6 +63,8 @@ TEST(Scenario, Errors) {
   expect_error([](YAML::Node& d) { d["robot"] = 1; }, "unknown key 'robot'");
   expect_error([](YAML::Node& d) { d["ocp"]["cost"] = "fast"; },
                "field 'ocp.cost': 'fast': expected time (J1) or time_and_effort (J2)");
+  expect_error([](YAML::Node& d) { d["ocp"]["model"] = "rigid"; },
+               "field 'ocp.model': 'rigid': expected int or fd");
   expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = 1; },
                "field 'ocp.intervals': value 1 out of range");
   expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },

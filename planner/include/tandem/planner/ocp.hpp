@@ -1,10 +1,12 @@
 #pragma once
-// The paper's time-optimal OCP (eq. 12-17) for the integrator-chain model (INT, eq. 10: u = qdd),
-// transcribed by trapezoidal direct collocation with a free final time, solved by Ipopt with an
-// exact sparse constraint Jacobian and Lagrangian Hessian: phases ending at TCP poses, rest at
-// the end, the URDF position and velocity limits and the robot YAML's acceleration limits,
-// sphere collisions (self and inter-robot) and cooperative grasps. Hermite-Simpson, FD and
-// multiple shooting build on it.
+// The paper's time-optimal OCP (eq. 12-17) for the integrator-chain model (INT, eq. 10: u = qdd)
+// or the forward-dynamics model (FD, eq. 9: platform accelerations and arm torques), transcribed
+// by trapezoidal direct collocation with a free final time, solved by Ipopt with an exact sparse
+// constraint Jacobian and, for INT, the exact Lagrangian Hessian (FD: limited-memory): phases
+// ending at TCP poses, rest at the end, the URDF position and velocity limits and the robot
+// YAML's acceleration limits (INT; FD: platform accelerations and URDF efforts), sphere
+// collisions (self and inter-robot) and cooperative grasps. Hermite-Simpson and multiple
+// shooting build on it.
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,7 +71,9 @@ enum class Transcription {
 
 /// The robots' equations of motion in the OCP.
 enum class DynamicsModel {
-  kIntegrator,  ///< INT (eq. 10): u = qdd for every joint
+  kIntegrator,       ///< INT (eq. 10): u = qdd for every joint
+  kForwardDynamics,  ///< FD (eq. 9): platform joints by acceleration, the others by torque through
+                     ///< the forward dynamics
 };
 
 struct OcpSettings {
@@ -77,8 +81,10 @@ struct OcpSettings {
   DynamicsModel model = DynamicsModel::kIntegrator;
   int intervals = 40;  ///< N per phase: P phases have P N + 1 knots
   Cost cost = Cost::kTimeAndEffort;
-  double effort_weight = 1e-8;  ///< Q = effort_weight * I (the paper's INT value)
-  double tolerance = 1e-6;      ///< Ipopt tol
+  /// Q = effort_weight * I (the paper's INT value; the paper uses 1e-2 with FD, where u holds
+  /// torques).
+  double effort_weight = 1e-8;
+  double tolerance = 1e-6;  ///< Ipopt tol
   int max_iterations = 500;
   /// Ipopt's initial barrier parameter mu_init. 1e-3 rather than Ipopt's 0.1: the initial guess
   /// (inverse kinematics, bang-bang times) is close enough that a small barrier does not push
@@ -95,7 +101,9 @@ struct OcpSettings {
   int mumps_pivot_order = 6;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
   int print_level = 0;           ///< Ipopt's, 0 = silent
-  /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation.
+  /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation. The
+  /// FD model always uses the approximation, whatever this says: the exact Hessian of its
+  /// defects needs second derivatives of the forward dynamics, which Tandem does not have.
   bool exact_hessian = true;
   /// Sphere self-collision constraints (11) of every robot at every knot after the start.
   bool self_collision = true;
@@ -114,8 +122,9 @@ enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
 
 struct OcpSolution {
   OcpStatus status = OcpStatus::kSolverFailed;
-  std::string message;              ///< why, in words, when not solved
-  int ipopt_status = 0;             ///< Ipopt's ApplicationReturnStatus
+  std::string message;                               ///< why, in words, when not solved
+  DynamicsModel model = DynamicsModel::kIntegrator;  ///< the model solved for
+  int ipopt_status = 0;                              ///< Ipopt's ApplicationReturnStatus
   int iterations = 0;               ///< Ipopt iterations, summed over the screening rounds
   int collision_rows = 0;           ///< collision constraints in the last round
   int screening_rounds = 0;         ///< solves run
@@ -125,6 +134,9 @@ struct OcpSolution {
   Eigen::VectorXd times;            ///< knot times from 0 to t_opt, size P N + 1
   /// Per robot, (P N + 1) x nq: positions, velocities, accelerations at the knots.
   std::vector<Eigen::MatrixXd> q, qd, qdd;
+  /// Per robot, (P N + 1) x nv: the controls at the knots, the accelerations with INT, with FD
+  /// the platform joints' accelerations and the other joints' efforts (N m or N), joint order.
+  std::vector<Eigen::MatrixXd> u;
   /// The initial guess Ipopt started from (phase_durations, q, qd, qdd filled; no status), so
   /// that another solver can start from the same point.
   std::shared_ptr<const OcpSolution> guess;
