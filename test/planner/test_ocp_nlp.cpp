@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "allocation_probe.hpp"
 #include "tandem/planner/ocp_nlp.hpp"
 #include "tandem/planner/scenario.hpp"
 
@@ -177,6 +178,35 @@ TEST(OcpNlp, ForwardDynamicsDerivativesOfTheCooperativePanel) {
     s.settings.model = DynamicsModel::kForwardDynamics;
     s.settings.effort_weight = 1e-2;
   });
+}
+
+// One evaluation of every function and Jacobian Ipopt asks for allocates nothing once the NLP is
+// built, with either dynamics model (all buffers, the FD derivative blocks too, are sized at
+// construction).
+TEST(OcpNlp, EvaluationsDoNotAllocate) {
+  for (const DynamicsModel model : {DynamicsModel::kIntegrator, DynamicsModel::kForwardDynamics}) {
+    Scenario s =
+        load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/two_robots_meet.yaml");
+    s.settings.intervals = 4;
+    s.settings.model = model;
+    std::vector<double> x;
+    std::string error;
+    const Ipopt::SmartPtr<Ipopt::TNLP> nlp = make_ocp_nlp(s.problem, s.settings, x, error);
+    ASSERT_TRUE(Ipopt::IsValid(nlp)) << error;
+    Index n, m, nnz_j, nnz_h;
+    Ipopt::TNLP::IndexStyleEnum style;
+    ASSERT_TRUE(nlp->get_nlp_info(n, m, nnz_j, nnz_h, style));
+    std::vector<double> g(static_cast<size_t>(m)), grad(static_cast<size_t>(n)),
+        jac(static_cast<size_t>(nnz_j));
+    double f = 0.0;
+    const long before = tandem::testing::allocation_count();
+    EXPECT_TRUE(nlp->eval_f(n, x.data(), true, f));
+    EXPECT_TRUE(nlp->eval_grad_f(n, x.data(), false, grad.data()));
+    EXPECT_TRUE(nlp->eval_g(n, x.data(), false, m, g.data()));
+    EXPECT_TRUE(nlp->eval_jac_g(n, x.data(), false, m, nnz_j, nullptr, nullptr, jac.data()));
+    EXPECT_EQ(tandem::testing::allocation_count() - before, 0)
+        << (model == DynamicsModel::kIntegrator ? "INT" : "FD");
+  }
 }
 
 }  // namespace
