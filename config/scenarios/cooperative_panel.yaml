@@ -49,7 +49,7 @@ grasps:
   - holders:
       - {robot: robot_a, frame: tool0_a}
       - {robot: robot_b, frame: tool0_left}
-    mass: 6.0   # kg, its weight shared by the two holders in verification (the paper: 9 kg max)
+    mass: 6.0   # kg, its weight shared by the two holders in verification and the FD dynamics (the paper: 9 kg max)
     form: rigid
 ocp:
   intervals: 40

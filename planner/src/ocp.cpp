@@ -59,6 +59,16 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       split_.emplace_back(*r.robot->model, r.robot->platform_joints);
     }
     if (fd()) {
+      // Each grasp's workpiece weighs on its holders in equal shares, as verification counts it.
+      payload_.resize(robots_.size());
+      for (const Grasp& grasp : problem.grasps)
+        for (const GraspHolder& h : grasp.holders) {
+          const auto& model = *robots_[static_cast<size_t>(h.robot)].robot->model;
+          dynamics::FrameWrench w{h.frame, dynamics::Vector6::Zero()};
+          w.wrench.head<3>() =
+              grasp.mass / static_cast<double>(grasp.holders.size()) * model.gravity();
+          if (grasp.mass > 0.0) payload_[static_cast<size_t>(h.robot)].push_back(w);
+        }
       fd_qdd_.setZero((K_ + 1) * nt_);
       for (int k = 0; k <= K_; ++k)
         for (const auto& r : robots_) {
@@ -530,10 +540,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       Eigen::MatrixXd qdd = u;
       if (fd())
         for (int k = 0; k <= K_; ++k)
-          qdd.row(k) = dynamics::hybrid_dynamics(*robots_[r].robot->model, dynamics_ws_[r],
-                                                 split_[r], q.row(k).transpose(),
-                                                 qd.row(k).transpose(), u.row(k).transpose())
-                           .transpose();
+          qdd.row(k) =
+              dynamics::hybrid_dynamics(*robots_[r].robot->model, dynamics_ws_[r], split_[r],
+                                        q.row(k).transpose(), qd.row(k).transpose(),
+                                        u.row(k).transpose(), payload_[r])
+                  .transpose();
       out.q.push_back(std::move(q));
       out.qd.push_back(std::move(qd));
       out.qdd.push_back(std::move(qdd));
@@ -780,7 +791,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         const KnotState s = knot_state(x, r, k);
         if (!s.finite()) return false;
         fd_qdd_.segment(k * nt_ + offset_[r], s.q.size()) = dynamics::hybrid_dynamics(
-            *robots_[r].robot->model, dynamics_ws_[r], split_[r], s.q, s.qd, s.u);
+            *robots_[r].robot->model, dynamics_ws_[r], split_[r], s.q, s.qd, s.u, payload_[r]);
       }
     return fd_qdd_.allFinite();
   }
@@ -794,7 +805,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         if (!s.finite()) return false;
         dynamics::Workspace& ws = dynamics_ws_[r];
         dynamics::hybrid_dynamics_derivatives(*robots_[r].robot->model, ws, split_[r], s.q, s.qd,
-                                              s.u);
+                                              s.u, payload_[r]);
         const Eigen::Index nv = s.q.size();
         fd_qdd_.segment(k * nt_ + offset_[r], nv) = ws.qdd;
         Eigen::MatrixXd& D = fd_jacobian_[static_cast<size_t>(k) * robots_.size() + r];
@@ -859,7 +870,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (size_t r = 0; r < robots_.size(); ++r) {
         const KnotState s = knot_state(x, r, k);
         const Eigen::VectorXd& u = dynamics::hybrid_inverse_dynamics(
-            *robots_[r].robot->model, dynamics_ws_[r], split_[r], s.q, s.qd, s.u);
+            *robots_[r].robot->model, dynamics_ws_[r], split_[r], s.q, s.qd, s.u, payload_[r]);
         std::copy(u.data(), u.data() + u.size(), x + q_index(k, static_cast<int>(r), 0) + 2 * nt_);
       }
   }
@@ -969,6 +980,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<dynamics::Workspace> ws_;
   std::vector<dynamics::Workspace> dynamics_ws_;  ///< FD: per robot, for the hybrid dynamics
   std::vector<dynamics::HybridSplit> split_;      ///< per robot, its platform joints
+  /// FD: per robot, the weight of the workpieces it holds (world-aligned forces at its TCPs).
+  std::vector<std::vector<dynamics::FrameWrench>> payload_;
   Eigen::VectorXd fd_qdd_;  ///< FD: accelerations at every knot, (K + 1) nt, scratch
   /// FD: per knot and robot (index k R + r), [d qdd/dq, d qdd/dqd, d qdd/du], nv x 3 nv, scratch.
   std::vector<Eigen::MatrixXd> fd_jacobian_;

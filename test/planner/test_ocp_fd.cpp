@@ -1,6 +1,6 @@
 // The FD model (paper eq. 9) in the trapezoidal OCP: the force-limited bang-bang slider, whose
-// time-optimal answer is known, and reaches of robot A with J1 and J2 whose torques stay within
-// the URDF effort limits at the knots.
+// time-optimal answer is known, reaches of robot A with J1 and J2 whose torques stay within the
+// URDF effort limits at the knots, and the cooperative panel, whose weight the dynamics carry.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -8,6 +8,7 @@
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/planner/ocp.hpp"
+#include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 #include "test_problems.hpp"
 
@@ -107,6 +108,32 @@ TEST(OcpForwardDynamics, RobotAReachStaysWithinTheEffortLimits) {
   }
   // The paper's Fig. 5/6: the effort term removes the TCP detour of J1 (0.486 -> 0.405 m).
   EXPECT_LT(path[1], path[0]);
+}
+
+// Two robots carry the 6 kg panel: the FD dynamics hold its weight at the grippers, so the torques
+// that verification computes with the weight (at the knots: one sample per interval) stay within
+// the effort limits; they bind (robot A's wrist_1 at the start, measured), so a plan without the
+// weight would exceed them. N = 10: at N = 40 the limited-memory Hessian stops at 500 iterations
+// (49 s, measured).
+TEST(OcpForwardDynamics, CooperativePanelCarriesItsWeight) {
+  Scenario s =
+      load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/cooperative_panel.yaml");
+  ASSERT_GT(s.problem.grasps.at(0).mass, 0.0);
+  s.settings.model = DynamicsModel::kForwardDynamics;
+  s.settings.effort_weight = 1e-2;
+  s.settings.intervals = 10;
+  const OcpSolution solution = solve_ocp(s.problem, s.settings);
+  ASSERT_EQ(solution.status, OcpStatus::kSolved) << solution.message;
+  const Verification at_knots = verify(s.problem, solution, 1);
+  EXPECT_LE(at_knots.max_torque_ratio, 1.0 + 1e-6) << at_knots.torque_where;
+  EXPECT_GT(at_knots.max_torque_ratio, 0.99);
+  EXPECT_LT(at_knots.max_grasp_position_error, 1e-6);
+  EXPECT_LT(at_knots.terminal_position_error, 1e-6);
+  ::testing::Test::RecordProperty(
+      "result", "t_opt " + std::to_string(solution.t_opt) + " s, torque ratio " +
+                    std::to_string(at_knots.max_torque_ratio) + " at " + at_knots.torque_where +
+                    ", iterations " + std::to_string(solution.iterations) + ", " +
+                    std::to_string(solution.solve_time) + " s");
 }
 
 }  // namespace

@@ -91,7 +91,9 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x, bool hessian = t
   std::vector<double> grad_f(static_cast<size_t>(n));
   ASSERT_TRUE(nlp.eval_grad_f(n, x.data(), true, grad_f.data()));
 
-  const double h = 1e-6;
+  // 1e-5 rather than 1e-6: the FD defects with a workpiece's weight lose 1e-6 to roundoff at 1e-6
+  // (light wrists: 1e3-1e4 rad/s^2 per N m), and every other check is tighter too.
+  const double h = 1e-5;
   double worst_j = 0.0, worst_h = 0.0, worst_f = 0.0;
   for (Index j = 0; j < n; ++j) {
     std::vector<double> xp = x, xm = x;
@@ -104,7 +106,8 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x, bool hessian = t
       const double fd = (gp[static_cast<size_t>(i)] - gm[static_cast<size_t>(i)]) / (2 * h);
       const double e = std::abs(fd - Jd(i, j)) / (1.0 + std::abs(fd));
       if (e > worst_j) worst_j = e;
-      EXPECT_LT(e, 1e-6) << "Jacobian row " << i << " column " << j;
+      EXPECT_LT(e, 1e-6) << "Jacobian row " << i << " column " << j << " fd " << fd << " analytic "
+                         << Jd(i, j);
     }
     if (!hessian) continue;
     const std::vector<double> lp = lagrangian_gradient(xp), lm = lagrangian_gradient(xm);

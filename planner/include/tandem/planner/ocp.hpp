@@ -51,7 +51,8 @@ struct GraspHolder {
 /// others' follow from the grasp, and their IK targets are derived for the initial guess.
 struct Grasp {
   std::vector<GraspHolder> holders;  ///< at least two; the constraints relate each to the first
-  double mass = 0.0;  ///< kg; its weight is shared equally by the holders in verification
+  /// kg; its weight is shared equally by the holders, in verification and in the FD dynamics
+  double mass = 0.0;
   GraspForm form = GraspForm::kRigid;
 };
 
