@@ -24,3 +24,7 @@ add_test(NAME planner.cli_solve_cooperative_panel
   COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
     ${PROJECT_SOURCE_DIR}/config/scenarios/cooperative_panel.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/cooperative_panel.json)
+add_test(NAME planner.cli_solve_json_fd
+  COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point_fd.yaml
+    ${CMAKE_CURRENT_BINARY_DIR}/point_to_point_fd.json)
