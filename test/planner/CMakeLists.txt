@@ -1,5 +1,6 @@
-tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_ocp_nlp.cpp
-  test_verification.cpp test_scenario.cpp test_shooting_integrator.cpp test_plan_message.cpp)
+tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_ocp_fd.cpp
+  test_ocp_nlp.cpp test_verification.cpp test_scenario.cpp test_shooting_integrator.cpp
+  test_plan_message.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner tandem_test_allocation_probe)
 
 # The command line on a shipped scenario: solves, verifies, writes the trajectory.
@@ -24,3 +25,7 @@ add_test(NAME planner.cli_solve_cooperative_panel
   COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
     ${PROJECT_SOURCE_DIR}/config/scenarios/cooperative_panel.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/cooperative_panel.json)
+add_test(NAME planner.cli_solve_json_fd
+  COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point_fd.yaml
+    ${CMAKE_CURRENT_BINARY_DIR}/point_to_point_fd.json)

@@ -266,3 +266,21 @@ TEST(Ocp, UnreachableAndInvalidStartAreReportedBeforeSolving) {
 
 }  // namespace
 }  // namespace tandem::planner
+
+namespace tandem::planner {
+namespace {
+
+TEST(Ocp, HermiteSimpsonWithFdIsRefusedWithAReason) {
+  const auto robot = test::robot("robot_a");
+  OcpSettings settings;
+  settings.transcription = Transcription::kHermiteSimpson;
+  settings.model = DynamicsModel::kForwardDynamics;
+  const dynamics::SE3 goal = test::reach_from_home(robot, Eigen::Vector3d(0.1, 0.0, 0.0), 0.0);
+  const OcpSolution s =
+      solve_ocp({{{&robot, *robot.home, {{robot.tcp_frames[0], goal}}}}, {}}, settings);
+  EXPECT_EQ(s.status, OcpStatus::kInvalidStart);
+  EXPECT_NE(s.message.find("INT model only"), std::string::npos) << s.message;
+}
+
+}  // namespace
+}  // namespace tandem::planner
