@@ -12,3 +12,12 @@ add_test(NAME sim.cli_bad_option COMMAND tandem-sim
   ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml --drop 2)
 set_tests_properties(sim.cli_bad_option PROPERTIES
   PASS_REGULAR_EXPRESSION "drop_probability in \\[0, 1\\]")
+
+# Two processes over UDP multicast: tandem-sim tracks what `tandem solve --publish` sends.
+add_test(NAME sim.tracks_a_published_plan_over_udpm
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_tracks_plan.py $<TARGET_FILE:tandem> $<TARGET_FILE:tandem-sim>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml)
+set_tests_properties(sim.tracks_a_published_plan_over_udpm PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "1 passed, 0 failed"
+  TIMEOUT 60)
