@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <iostream>
 #include <random>
+#include <vector>
 
 #include "commands.hpp"
 #include "tandem/description/robot.hpp"
@@ -13,7 +14,7 @@ namespace {
 
 // Table I of the paper for robot A: 10 seeded random reachable TCP poses (forward kinematics of
 // random configurations near home), each solved from home, per configuration of the OCP.
-int table1(const std::string& config) {
+int table1(const std::string& config, bool shooting) {
   const auto robot = description::load_robot_description(config + "/robots/robot_a.yaml");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
@@ -32,18 +33,29 @@ int table1(const std::string& config) {
     const char* name;
     planner::Cost cost;
     double weight;
+    planner::Transcription transcription = planner::Transcription::kTrapezoidal;
+    planner::DynamicsModel model = planner::DynamicsModel::kIntegrator;
   };
-  const Row rows[] = {{"DC+INT+J1", planner::Cost::kTime, 0.0},
-                      {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8}};
+  using planner::Transcription, planner::DynamicsModel;
+  std::vector<Row> rows = {{"DC+INT+J1", planner::Cost::kTime, 0.0},
+                           {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8}};
+  if (shooting) {
+    rows.push_back({"SA+INT+J1", planner::Cost::kTime, 0.0, Transcription::kMultipleShooting});
+    rows.push_back({"SA+FD+J1", planner::Cost::kTime, 0.0, Transcription::kMultipleShooting,
+                    DynamicsModel::kForwardDynamics});
+  }
   std::printf(
-      "Table I, robot A: 10 seeded random reachable targets from home; N = 40, "
-      "trapezoidal collocation, Ipopt (MUMPS, exact Hessian, tol 1e-6)\n");
+      "Table I, robot A: 10 seeded random reachable targets from home; N = 40, Ipopt (MUMPS, "
+      "tol 1e-6); DC: trapezoidal collocation, exact Hessian; SA: multiple shooting, CVODES "
+      "(Adams, rtol 1e-8) with sensitivities, limited-memory Hessian\n");
   std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s\n", "problem", "t_comp ex", "t_comp mean",
               "n_it ex", "n_it mean", "t_opt", "TCP path", "solved");
   for (const Row& row : rows) {
     planner::OcpSettings settings;
     settings.cost = row.cost;
     settings.effort_weight = row.weight;
+    settings.transcription = row.transcription;
+    settings.model = row.model;
     double time_sum = 0.0, iter_sum = 0.0, topt_sum = 0.0, path_sum = 0.0;
     double time_ex = 0.0;
     int iter_ex = 0, solved = 0;
@@ -66,20 +78,20 @@ int table1(const std::string& config) {
                 1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
                 path_sum / n, solved, goals.size());
   }
-  std::printf(
-      "not yet measured: SA (multiple shooting) and the FD model rows, the cooperative "
-      "scenario\n");
+  std::printf("not yet measured: %sthe DC+FD rows, the cooperative scenario\n",
+              shooting ? "" : "SA (multiple shooting, --shooting), ");
   return 0;
 }
 
 }  // namespace
 
 int bench_command(const Args& args) {
-  if (args.size() != 1 || args[0] != "table1") {
-    std::cerr << "usage: tandem bench table1\n";
+  const bool shooting = args.size() == 2 && args[1] == "--shooting";
+  if (args.empty() || args[0] != "table1" || (args.size() == 2 && !shooting) || args.size() > 2) {
+    std::cerr << "usage: tandem bench table1 [--shooting]\n";
     return 2;
   }
-  return table1(TANDEM_CONFIG_DIR);
+  return table1(TANDEM_CONFIG_DIR, shooting);
 }
 
 }  // namespace tandem::cli

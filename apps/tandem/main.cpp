@@ -14,8 +14,9 @@ commands:
                              solve a scenario's OCP, print t_opt, iterations, solve time and the
                              verification at 10x the grid; --csv writes the trajectory, --json
                              the whole problem (every number) and the result
-  bench table1               the paper's Table I for robot A: solve time, iterations, t_opt
-                             over 10 seeded random reachable targets (rows implemented so far)
+  bench table1 [--shooting]  the paper's Table I for robot A: solve time, iterations, t_opt
+                             over 10 seeded random reachable targets (rows implemented so far);
+                             --shooting adds the multiple-shooting (SA) rows, minutes each
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,

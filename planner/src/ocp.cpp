@@ -12,6 +12,8 @@
 #include <limits>
 #include <sstream>
 
+#include "nlp_shared.hpp"
+#include "shooting_nlp.hpp"
 #include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
@@ -203,20 +205,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
-    for (int k = 0; k < K_; ++k) {
-      x_l[h_index(k)] = 1e-3 / N_;
-      x_u[h_index(k)] = settings_.max_final_time / N_;
-    }
-    for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
-    for (const auto& t : targets_) {
-      if (t.size < 7) continue;
-      g_l[t.row + 6] = kOrientationBranchBound;
-      g_u[t.row + 6] = 2e19;  // Ipopt's infinity
-    }
-    for (int row = collision_row0_; row < m_; ++row) {
-      g_l[row] = settings_.collision_margin;
-      g_u[row] = 2e19;
-    }
+    internal::set_shared_bounds(
+        settings_, K_, [this](int k) { return h_index(k); }, targets_, collision_row0_, m_, x_l,
+        x_u, g_l, g_u);
     return true;
   }
 
@@ -340,10 +331,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
                   Number* values) override {
     if (!values) {
-      for (Index i = 0; i < nele; ++i) {
-        rows[i] = jac_rows_[static_cast<size_t>(i)];
-        cols[i] = jac_cols_[static_cast<size_t>(i)];
-      }
+      internal::copy_sparsity(jac_rows_, jac_cols_, nele, rows, cols);
       return true;
     }
     Index e = 0;
@@ -399,10 +387,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index nele, Index* rows, Index* cols, Number* values) override {
     if (!values) {
-      for (Index i = 0; i < nele; ++i) {
-        rows[i] = hess_rows_[static_cast<size_t>(i)];
-        cols[i] = hess_cols_[static_cast<size_t>(i)];
-      }
+      internal::copy_sparsity(hess_rows_, hess_cols_, nele, rows, cols);
       return true;
     }
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
@@ -1016,6 +1001,8 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
     failed.message = robots.empty() ? "no robot" : "intervals must be >= 2";
     return nullptr;
   }
+  failed.message = internal::describe_transcription_problem(problem, settings);
+  if (!failed.message.empty()) return nullptr;
   int phases = 0;
   for (const auto& r : robots)
     for (const auto& t : r.targets) {
@@ -1096,6 +1083,8 @@ Ipopt::SmartPtr<Ipopt::TNLP> make_ocp_nlp(const OcpProblem& problem, const OcpSe
   Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = prepare_nlp(problem, settings, guess, failed);
   error = failed.message;
   if (!Ipopt::IsValid(nlp)) return nullptr;
+  if (settings.transcription == Transcription::kMultipleShooting)
+    return internal::make_shooting_nlp(problem, settings, nlp->trajectory(guess.data()), guess);
   nlp->set_active(nlp->close_pairs(guess.data(), std::numeric_limits<double>::infinity()));
   return nlp;
 }
@@ -1119,6 +1108,9 @@ OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
     failed.message = "Ipopt could not be initialised";
     return failed;
   }
+  // The collocation NLP above gave the checks, the inverse kinematics and the guess.
+  if (settings.transcription == Transcription::kMultipleShooting)
+    return internal::solve_shooting(problem, settings, nlp->trajectory(guess.data()), *app);
   // Collision screening: solve with the pairs that come close along the guess, then add every
   // pair the solution brings close and solve again from there, until no pair is missing.
   const auto start = std::chrono::steady_clock::now();

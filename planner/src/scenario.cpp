@@ -113,8 +113,10 @@ void load_settings(const YamlField& f, OcpSettings& s) {
     const std::string t = v->as_string();
     if (t == "trapezoidal")
       s.transcription = Transcription::kTrapezoidal;
+    else if (t == "multiple_shooting")
+      s.transcription = Transcription::kMultipleShooting;
     else
-      v->fail("'" + t + "': expected trapezoidal");
+      v->fail("'" + t + "': expected trapezoidal or multiple_shooting");
   }
   if (auto v = f.optional("model")) {
     const std::string m = v->as_string();

@@ -8,6 +8,7 @@
 
 #include "tandem/planner/ocp_nlp.hpp"
 #include "tandem/planner/scenario.hpp"
+#include "test_problems.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -19,7 +20,13 @@ struct Sparse {
   std::vector<double> values;
 };
 
-void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
+struct DerivativeCheck {
+  bool hessian = true;               ///< false for NLPs with a limited-memory Hessian
+  double jacobian_tolerance = 1e-6;  ///< relative, per entry
+  double step = 1e-6;                ///< of the central differences
+};
+
+void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x, const DerivativeCheck& check = {}) {
   Index n, m, nnz_j, nnz_h;
   Ipopt::TNLP::IndexStyleEnum style;
   ASSERT_TRUE(nlp.get_nlp_info(n, m, nnz_j, nnz_h, style));
@@ -67,13 +74,16 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
   Eigen::MatrixXd Jd = Eigen::MatrixXd::Zero(m, n);
   for (size_t e = 0; e < J.values.size(); ++e) Jd(J.rows[e], J.cols[e]) += J.values[e];
   Sparse H;
+  if (!check.hessian) nnz_h = 0;
   H.rows.resize(static_cast<size_t>(nnz_h));
   H.cols.resize(static_cast<size_t>(nnz_h));
   H.values.resize(static_cast<size_t>(nnz_h));
-  ASSERT_TRUE(nlp.eval_h(n, nullptr, true, obj_factor, m, lambda.data(), true, nnz_h, H.rows.data(),
-                         H.cols.data(), nullptr));
-  ASSERT_TRUE(nlp.eval_h(n, x.data(), true, obj_factor, m, lambda.data(), true, nnz_h, nullptr,
-                         nullptr, H.values.data()));
+  if (check.hessian) {
+    ASSERT_TRUE(nlp.eval_h(n, nullptr, true, obj_factor, m, lambda.data(), true, nnz_h,
+                           H.rows.data(), H.cols.data(), nullptr));
+    ASSERT_TRUE(nlp.eval_h(n, x.data(), true, obj_factor, m, lambda.data(), true, nnz_h, nullptr,
+                           nullptr, H.values.data()));
+  }
   Eigen::MatrixXd Hd = Eigen::MatrixXd::Zero(n, n);
   for (size_t e = 0; e < H.values.size(); ++e) {
     ASSERT_GE(H.rows[e], H.cols[e]) << "Hessian entries must be in the lower triangle";
@@ -83,7 +93,7 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
   std::vector<double> grad_f(static_cast<size_t>(n));
   ASSERT_TRUE(nlp.eval_grad_f(n, x.data(), true, grad_f.data()));
 
-  const double h = 1e-6;
+  const double h = check.step;
   double worst_j = 0.0, worst_h = 0.0, worst_f = 0.0;
   for (Index j = 0; j < n; ++j) {
     std::vector<double> xp = x, xm = x;
@@ -96,8 +106,9 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
       const double fd = (gp[static_cast<size_t>(i)] - gm[static_cast<size_t>(i)]) / (2 * h);
       const double e = std::abs(fd - Jd(i, j)) / (1.0 + std::abs(fd));
       if (e > worst_j) worst_j = e;
-      EXPECT_LT(e, 1e-6) << "Jacobian row " << i << " column " << j;
+      EXPECT_LT(e, check.jacobian_tolerance) << "Jacobian row " << i << " column " << j;
     }
+    if (!check.hessian) continue;
     const std::vector<double> lp = lagrangian_gradient(xp), lm = lagrangian_gradient(xm);
     for (Index i = 0; i < n; ++i) {
       const double fd = (lp[static_cast<size_t>(i)] - lm[static_cast<size_t>(i)]) / (2 * h);
@@ -112,7 +123,8 @@ void check_derivatives(Ipopt::TNLP& nlp, std::vector<double> x) {
 }
 
 void check_scenario(const std::string& name, int intervals,
-                    const std::function<void(Scenario&)>& edit = {}) {
+                    const std::function<void(Scenario&)>& edit = {},
+                    const DerivativeCheck& check = {}) {
   Scenario s =
       load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml");
   s.settings.intervals = intervals;
@@ -121,7 +133,7 @@ void check_scenario(const std::string& name, int intervals,
   std::string error;
   const Ipopt::SmartPtr<Ipopt::TNLP> nlp = make_ocp_nlp(s.problem, s.settings, guess, error);
   ASSERT_TRUE(Ipopt::IsValid(nlp)) << error;
-  check_derivatives(*nlp, guess);
+  check_derivatives(*nlp, guess, check);
 }
 
 TEST(OcpNlp, DerivativesOfAReachWithOrientation) {
@@ -143,6 +155,51 @@ TEST(OcpNlp, DerivativesOfTheRigidCooperativeGrasp) {
 TEST(OcpNlp, DerivativesOfThePaperCooperativeGrasp) {
   check_scenario("cooperative_panel", 2,
                  [](Scenario& s) { s.problem.grasps[0].form = GraspForm::kPaper; });
+}
+
+// Multiple shooting (SA): the continuity Jacobian comes from CVODES' sensitivities, which are
+// those of the exact flow, not of the discrete integration; tight integration tolerances make the
+// two agree to the finite differences' accuracy. INT's flow is quadratic in time and integrated
+// to rounding. No Hessian: SA uses the limited-memory approximation.
+TEST(OcpNlp, DerivativesOfMultipleShootingInt) {
+  check_scenario("robot_a_point_to_point", 3,
+                 [](Scenario& s) { s.settings.transcription = Transcription::kMultipleShooting; },
+                 {.hessian = false});
+}
+
+// FD on a cart with a pendulum (platform joint by acceleration, the pendulum by torque) through
+// two waypoints, J2: robot A's FD intervals at these tolerances take minutes of finite
+// differences. Steps of 1e-4 keep the integration error (rtol 1e-11) below the tolerance.
+TEST(OcpNlp, DerivativesOfMultipleShootingFd) {
+  const auto robot = test::cart_pendulum();
+  const int tip = robot.tcp_frames[0];
+  dynamics::SE3 a, b;
+  a.p = {0.6, 0.0, 0.7};
+  b.p = {0.2, 0.0, 0.9};
+  const OcpProblem problem{
+      {{&robot, Eigen::Vector2d(0.0, 0.3), {{tip, a, false, 0}, {tip, b, false, 1}}}}, {}};
+  OcpSettings settings;
+  settings.transcription = Transcription::kMultipleShooting;
+  settings.model = DynamicsModel::kForwardDynamics;
+  settings.intervals = 3;
+  settings.effort_weight = 1e-2;
+  settings.shooting.rtol = 1e-11;
+  settings.shooting.atol = 1e-13;
+  std::vector<double> guess;
+  std::string error;
+  const Ipopt::SmartPtr<Ipopt::TNLP> nlp = make_ocp_nlp(problem, settings, guess, error);
+  ASSERT_TRUE(Ipopt::IsValid(nlp)) << error;
+  check_derivatives(*nlp, guess, {.hessian = false, .jacobian_tolerance = 1e-5, .step = 1e-4});
+}
+
+TEST(OcpNlp, MultipleShootingRejectsTwoRobots) {
+  Scenario s =
+      load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/two_robots_meet.yaml");
+  s.settings.transcription = Transcription::kMultipleShooting;
+  std::vector<double> guess;
+  std::string error;
+  EXPECT_FALSE(Ipopt::IsValid(make_ocp_nlp(s.problem, s.settings, guess, error)));
+  EXPECT_EQ(error, "multiple shooting supports one robot");
 }
 
 }  // namespace

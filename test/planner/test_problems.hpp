@@ -80,4 +80,30 @@ inline description::RobotDescription planar_cart(const std::string& name) {
   return robot;
 }
 
+// A cart on a rail (x, the platform joint of the FD model) carrying a pendulum (revolute about
+// y, 1 kg at 0.5 m, torque-driven under FD), the TCP at the pendulum's tip.
+inline description::RobotDescription cart_pendulum() {
+  description::RobotDescription robot;
+  robot.name = "cart_pendulum";
+  robot.model = dynamics::build_model_from_urdf_string(R"(<robot name='cart_pendulum'>
+    <link name='world'/>
+    <link name='cart'><inertial><mass value='2'/>
+      <inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>
+    <link name='arm'><inertial><origin xyz='0 0 0.5'/><mass value='1'/>
+      <inertia ixx='0.02' iyy='0.02' izz='0.001' ixy='0' ixz='0' iyz='0'/></inertial></link>
+    <link name='tip'/>
+    <joint name='x' type='prismatic'><parent link='world'/><child link='cart'/>
+      <axis xyz='1 0 0'/><limit lower='-10' upper='10' velocity='5' effort='100'/></joint>
+    <joint name='swing' type='revolute'><parent link='cart'/><child link='arm'/>
+      <axis xyz='0 1 0'/><limit lower='-3' upper='3' velocity='5' effort='20'/></joint>
+    <joint name='tip_joint' type='fixed'><parent link='arm'/><child link='tip'/>
+      <origin xyz='0 0 1'/></joint>
+  </robot>)",
+                                                       "cart_pendulum");
+  robot.tcp_frames = {robot.model->frame_id("tip")};
+  robot.platform_joints = {0};
+  robot.acceleration_limits = Eigen::Vector2d(3.0, 10.0);
+  return robot;
+}
+
 }  // namespace tandem::planner::test

@@ -11,6 +11,7 @@
 
 #include "tandem/description/robot.hpp"
 #include "tandem/planner/ik.hpp"
+#include "tandem/planner/shooting_integrator.hpp"
 
 namespace tandem::planner {
 
@@ -65,11 +66,16 @@ dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t
 /// How the OCP becomes an NLP.
 enum class Transcription {
   kTrapezoidal,  ///< direct collocation (DC), trapezoidal defects
+  /// The paper's SA: multiple shooting, a constant control per interval integrated by CVODES
+  /// with sensitivities; limited-memory Hessian, one robot.
+  kMultipleShooting,
 };
 
 /// The robots' equations of motion in the OCP.
 enum class DynamicsModel {
-  kIntegrator,  ///< INT (eq. 10): u = qdd for every joint
+  kIntegrator,       ///< INT (eq. 10): u = qdd for every joint
+  kForwardDynamics,  ///< FD (eq. 9): platform joints by acceleration, the others by torque through
+                     ///< the forward dynamics
 };
 
 struct OcpSettings {
@@ -93,6 +99,8 @@ struct OcpSettings {
   /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
   /// iterations and t_opt (PORD, 4, was slower on all but the panel).
   int mumps_pivot_order = 6;
+  /// CVODES settings of multiple shooting (the integration of each interval).
+  ShootingSettings shooting;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
   int print_level = 0;           ///< Ipopt's, 0 = silent
   /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation.
