@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <iostream>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "commands.hpp"
@@ -37,13 +38,14 @@ int table1(const std::string& config, bool shooting) {
     planner::DynamicsModel model = planner::DynamicsModel::kIntegrator;
   };
   using planner::Transcription, planner::DynamicsModel;
-  std::vector<Row> rows = {{"DC+INT+J1", planner::Cost::kTime, 0.0},
-                           {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8}};
-  if (shooting) {
-    rows.push_back({"SA+INT+J1", planner::Cost::kTime, 0.0, Transcription::kMultipleShooting});
+  std::vector<Row> rows = {
+      {"DC+INT+J1", planner::Cost::kTime, 0.0},
+      {"DC+INT+J2", planner::Cost::kTimeAndEffort, 1e-8},
+      {"SA+INT+J1", planner::Cost::kTime, 0.0, Transcription::kMultipleShooting}};
+  // SA+FD takes about 5 minutes for the 10 targets (30 s a solve, CVODES on the FD model).
+  if (shooting)
     rows.push_back({"SA+FD+J1", planner::Cost::kTime, 0.0, Transcription::kMultipleShooting,
                     DynamicsModel::kForwardDynamics});
-  }
   std::printf(
       "Table I, robot A: 10 seeded random reachable targets from home; N = 40, Ipopt (MUMPS, "
       "tol 1e-6); DC: trapezoidal collocation, exact Hessian; SA: multiple shooting, CVODES "
@@ -59,6 +61,7 @@ int table1(const std::string& config, bool shooting) {
     double time_sum = 0.0, iter_sum = 0.0, topt_sum = 0.0, path_sum = 0.0;
     double time_ex = 0.0;
     int iter_ex = 0, solved = 0;
+    std::vector<std::string> failures;
     for (size_t g = 0; g < goals.size(); ++g) {
       const planner::OcpProblem problem{{{&robot, *robot.home, {{tcp, goals[g]}}}}, {}};
       const planner::OcpSolution s = planner::solve_ocp(problem, settings);
@@ -66,7 +69,11 @@ int table1(const std::string& config, bool shooting) {
         time_ex = s.solve_time;
         iter_ex = s.iterations;
       }
-      if (s.status != planner::OcpStatus::kSolved) continue;
+      if (s.status != planner::OcpStatus::kSolved) {
+        failures.push_back(std::string(row.name) + " target " + std::to_string(g) + ": " +
+                           s.message + " after " + std::to_string(s.iterations) + " iterations");
+        continue;
+      }
       ++solved;
       time_sum += s.solve_time;
       iter_sum += s.iterations;
@@ -77,9 +84,10 @@ int table1(const std::string& config, bool shooting) {
     std::printf("%-10s %8.1f ms %8.1f ms %8d %8.1f %7.3f s %8.3f m %6d/%zu\n", row.name,
                 1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
                 path_sum / n, solved, goals.size());
+    for (const auto& f : failures) std::printf("  not solved: %s\n", f.c_str());
   }
   std::printf("not yet measured: %sthe DC+FD rows, the cooperative scenario\n",
-              shooting ? "" : "SA (multiple shooting, --shooting), ");
+              shooting ? "" : "SA+FD (--shooting, minutes), ");
   return 0;
 }
 

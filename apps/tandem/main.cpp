@@ -16,7 +16,7 @@ commands:
                              the whole problem (every number) and the result
   bench table1 [--shooting]  the paper's Table I for robot A: solve time, iterations, t_opt
                              over 10 seeded random reachable targets (rows implemented so far);
-                             --shooting adds the multiple-shooting (SA) rows, minutes each
+                             --shooting adds the SA+FD row (multiple shooting, FD), minutes
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,

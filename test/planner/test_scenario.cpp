@@ -29,6 +29,20 @@ TEST(Scenario, PointToPointLoadsAndSolves) {
   EXPECT_EQ(solution.status, OcpStatus::kSolved) << solution.message;
 }
 
+TEST(Scenario, MultipleShootingIsATranscription) {
+  YAML::Node doc = YAML::LoadFile(kScenarios + "robot_a_point_to_point.yaml");
+  doc["robots"][0]["description"] = std::string(TANDEM_SOURCE_DIR) + "/config/robots/robot_a.yaml";
+  doc["ocp"]["transcription"] = "multiple_shooting";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("tandem_shooting_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(path);
+    out << doc;
+  }
+  EXPECT_EQ(load_scenario(path.string()).settings.transcription, Transcription::kMultipleShooting);
+  std::filesystem::remove(path);
+}
+
 void expect_error(const std::function<void(YAML::Node&)>& edit, const std::string& fragment) {
   YAML::Node doc = YAML::LoadFile(kScenarios + "robot_a_point_to_point.yaml");
   doc["robots"][0]["description"] = std::string(TANDEM_SOURCE_DIR) + "/config/robots/robot_a.yaml";
@@ -56,7 +70,8 @@ TEST(Scenario, Errors) {
   expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = 1; },
                "field 'ocp.intervals': value 1 out of range");
   expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },
-               "field 'ocp.transcription'");
+               "field 'ocp.transcription': 'pseudospectral': expected trapezoidal or "
+               "multiple_shooting");
   expect_error([](YAML::Node& d) { d["robots"][0]["waypoints"][0][0]["frame"] = "base_link"; },
                "field 'robots[0].waypoints[0][0].frame': 'base_link' is not a TCP frame");
   expect_error(
