@@ -1,6 +1,8 @@
 #include <cstdio>
 #include <iostream>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "tandem/description/robot.hpp"
@@ -14,7 +16,7 @@ namespace {
 
 // Table I of the paper for robot A: 10 seeded random reachable TCP poses (forward kinematics of
 // random configurations near home), each solved from home, per configuration of the OCP.
-int table1(const std::string& config) {
+int table1(const std::string& config, bool shooting) {
   const auto robot = description::load_robot_description(config + "/robots/robot_a.yaml");
   const auto& model = *robot.model;
   dynamics::Workspace ws(model);
@@ -36,37 +38,55 @@ int table1(const std::string& config) {
   };
   struct Row {
     const char* name;
-    planner::DynamicsModel model;
     planner::Cost cost;
     double weight;  ///< Q = weight I: the paper's 1e-8 on accelerations (INT), 1e-2 on torques (FD)
     Paper paper;
+    planner::Transcription transcription = planner::Transcription::kTrapezoidal;
+    planner::DynamicsModel model = planner::DynamicsModel::kIntegrator;
   };
-  using planner::Cost;
-  using planner::DynamicsModel;
-  const Row rows[] = {
-      {"DC+INT+J1", DynamicsModel::kIntegrator, Cost::kTime, 0.0, {1.24, 1.9, 28, 48}},
-      {"DC+INT+J2", DynamicsModel::kIntegrator, Cost::kTimeAndEffort, 1e-8, {1.36, 4.4, 33, 99}},
-      {"DC+FD+J1", DynamicsModel::kForwardDynamics, Cost::kTime, 0.0, {58.1, 70.4, 69, 84}},
+  using planner::Cost, planner::Transcription, planner::DynamicsModel;
+  std::vector<Row> rows = {
+      {"DC+INT+J1", Cost::kTime, 0.0, {1.24, 1.9, 28, 48}},
+      {"DC+INT+J2", Cost::kTimeAndEffort, 1e-8, {1.36, 4.4, 33, 99}},
+      {"DC+FD+J1",
+       Cost::kTime,
+       0.0,
+       {58.1, 70.4, 69, 84},
+       Transcription::kTrapezoidal,
+       DynamicsModel::kForwardDynamics},
       {"DC+FD+J2",
-       DynamicsModel::kForwardDynamics,
        Cost::kTimeAndEffort,
        1e-2,
-       {760.8, 87.0, 769, 104}}};
+       {760.8, 87.0, 769, 104},
+       Transcription::kTrapezoidal,
+       DynamicsModel::kForwardDynamics},
+      {"SA+INT+J1", Cost::kTime, 0.0, {392, 277, 2308, 1560}, Transcription::kMultipleShooting}};
+  // SA+FD takes about 5 minutes for the 10 targets (30 s a solve, CVODES on the FD model).
+  if (shooting)
+    rows.push_back({"SA+FD+J1",
+                    Cost::kTime,
+                    0.0,
+                    {35916, 20090, 517, 294},
+                    Transcription::kMultipleShooting,
+                    DynamicsModel::kForwardDynamics});
   std::printf(
-      "Table I, robot A: 10 seeded random reachable targets from home; N = 40, "
-      "trapezoidal collocation, Ipopt (MUMPS, tol 1e-6; exact Hessian with INT, limited-memory "
-      "with FD)\n");
+      "Table I, robot A: 10 seeded random reachable targets from home; N = 40, Ipopt (MUMPS, "
+      "tol 1e-6); DC: trapezoidal collocation, exact Hessian with INT, limited-memory with FD; "
+      "SA: multiple shooting, CVODES (Adams, rtol 1e-8) with sensitivities, limited-memory "
+      "Hessian\n");
   std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s   %s\n", "problem", "t_comp ex", "t_comp mean",
               "n_it ex", "n_it mean", "t_opt", "TCP path", "solved",
               "paper: t_comp ex, mean, n_it ex, mean");
   for (const Row& row : rows) {
     planner::OcpSettings settings;
-    settings.model = row.model;
     settings.cost = row.cost;
     settings.effort_weight = row.weight;
+    settings.transcription = row.transcription;
+    settings.model = row.model;
     double time_sum = 0.0, iter_sum = 0.0, topt_sum = 0.0, path_sum = 0.0;
     double time_ex = 0.0;
     int iter_ex = 0, solved = 0;
+    std::vector<std::string> failures;
     for (size_t g = 0; g < goals.size(); ++g) {
       const planner::OcpProblem problem{{{&robot, *robot.home, {{tcp, goals[g]}}}}, {}};
       const planner::OcpSolution s = planner::solve_ocp(problem, settings);
@@ -74,7 +94,11 @@ int table1(const std::string& config) {
         time_ex = s.solve_time;
         iter_ex = s.iterations;
       }
-      if (s.status != planner::OcpStatus::kSolved) continue;
+      if (s.status != planner::OcpStatus::kSolved) {
+        failures.push_back(std::string(row.name) + " target " + std::to_string(g) + ": " +
+                           s.message + " after " + std::to_string(s.iterations) + " iterations");
+        continue;
+      }
       ++solved;
       time_sum += s.solve_time;
       iter_sum += s.iterations;
@@ -87,7 +111,9 @@ int table1(const std::string& config) {
         row.name, 1e3 * time_ex, 1e3 * time_sum / n, iter_ex, iter_sum / n, topt_sum / n,
         path_sum / n, solved, goals.size(), row.paper.time_ex, row.paper.time_mean,
         row.paper.iter_ex, row.paper.iter_mean);
+    for (const auto& f : failures) std::printf("  not solved: %s\n", f.c_str());
   }
+  if (!shooting) std::printf("not measured: SA+FD+J1 (--shooting, minutes)\n");
   // The paper's cooperative motion (Sec. V B): DC + INT + J2 only, as there.
   const planner::Scenario panel =
       planner::load_scenario(config + "/scenarios/cooperative_panel.yaml");
@@ -109,11 +135,12 @@ int table1(const std::string& config) {
 }  // namespace
 
 int bench_command(const Args& args) {
-  if (args.size() != 1 || args[0] != "table1") {
-    std::cerr << "usage: tandem bench table1\n";
+  const bool shooting = args.size() == 2 && args[1] == "--shooting";
+  if (args.empty() || args[0] != "table1" || (args.size() == 2 && !shooting) || args.size() > 2) {
+    std::cerr << "usage: tandem bench table1 [--shooting]\n";
     return 2;
   }
-  return table1(TANDEM_CONFIG_DIR);
+  return table1(TANDEM_CONFIG_DIR, shooting);
 }
 
 }  // namespace tandem::cli

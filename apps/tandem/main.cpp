@@ -17,8 +17,9 @@ commands:
                              verification at 10x the grid; --csv writes the trajectory, --json
                              the whole problem (every number) and the result, --publish sends
                              the plan once as trajectory_t on $TANDEM_LCM_URL (for tandem-sim)
-  bench table1               the paper's Table I for robot A: solve time, iterations, t_opt
-                             over 10 seeded random reachable targets (rows implemented so far)
+  bench table1 [--shooting]  the paper's Table I for robot A: solve time, iterations, t_opt
+                             over 10 seeded random reachable targets, and the cooperative panel;
+                             --shooting adds the SA+FD row (multiple shooting, FD), minutes
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,

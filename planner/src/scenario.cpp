@@ -115,8 +115,10 @@ void load_settings(const YamlField& f, OcpSettings& s) {
       s.transcription = Transcription::kTrapezoidal;
     else if (t == "hermite_simpson")
       s.transcription = Transcription::kHermiteSimpson;
+    else if (t == "multiple_shooting")
+      s.transcription = Transcription::kMultipleShooting;
     else
-      v->fail("'" + t + "': expected trapezoidal or hermite_simpson");
+      v->fail("'" + t + "': expected trapezoidal, hermite_simpson or multiple_shooting");
   }
   if (auto v = f.optional("model")) {
     const std::string m = v->as_string();

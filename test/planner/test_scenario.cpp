@@ -47,6 +47,16 @@ TEST(Scenario, DynamicsModelIsParsed) {
   std::filesystem::remove(path);
 }
 
+TEST(Scenario, TranscriptionIsParsed) {
+  for (const auto& [name, expected] :
+       {std::pair{"multiple_shooting", Transcription::kMultipleShooting},
+        std::pair{"hermite_simpson", Transcription::kHermiteSimpson}}) {
+    const auto path = edited_scenario([&](YAML::Node& d) { d["ocp"]["transcription"] = name; });
+    EXPECT_EQ(load_scenario(path.string()).settings.transcription, expected) << name;
+    std::filesystem::remove(path);
+  }
+}
+
 void expect_error(const std::function<void(YAML::Node&)>& edit, const std::string& fragment) {
   const auto path = edited_scenario(edit);
   try {
@@ -68,7 +78,8 @@ TEST(Scenario, Errors) {
   expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = 1; },
                "field 'ocp.intervals': value 1 out of range");
   expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },
-               "field 'ocp.transcription'");
+               "field 'ocp.transcription': 'pseudospectral': expected trapezoidal, "
+               "hermite_simpson or multiple_shooting");
   expect_error([](YAML::Node& d) { d["robots"][0]["waypoints"][0][0]["frame"] = "base_link"; },
                "field 'robots[0].waypoints[0][0].frame': 'base_link' is not a TCP frame");
   expect_error(

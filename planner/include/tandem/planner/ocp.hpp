@@ -13,6 +13,7 @@
 
 #include "tandem/description/robot.hpp"
 #include "tandem/planner/ik.hpp"
+#include "tandem/planner/shooting_integrator.hpp"
 
 namespace tandem::planner {
 
@@ -76,6 +77,9 @@ enum class Transcription {
   /// because the acceleration quadratic is bounded at knots and midpoints only: between them it
   /// bulges up to 12 % beyond the limits (verification reports it).
   kHermiteSimpson,
+  /// The paper's SA: multiple shooting, a constant control per interval integrated by CVODES
+  /// with sensitivities; limited-memory Hessian, one robot.
+  kMultipleShooting,
 };
 
 /// The robots' equations of motion in the OCP.
@@ -108,6 +112,8 @@ struct OcpSettings {
   /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
   /// iterations and t_opt (PORD, 4, was slower on all but the panel).
   int mumps_pivot_order = 6;
+  /// CVODES settings of multiple shooting (the integration of each interval).
+  ShootingSettings shooting;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
   int print_level = 0;           ///< Ipopt's, 0 = silent
   /// Exact Lagrangian Hessian (true) or Ipopt's limited-memory quasi-Newton approximation. The
