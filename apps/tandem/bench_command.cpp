@@ -83,6 +83,8 @@ int table1(const std::string& config, bool shooting) {
     settings.effort_weight = row.weight;
     settings.transcription = row.transcription;
     settings.model = row.model;
+    // Ipopt's own default, as the paper ran it (its SA rows average 294 and 1560 iterations).
+    settings.max_iterations = 3000;
     double time_sum = 0.0, iter_sum = 0.0, topt_sum = 0.0, path_sum = 0.0;
     double time_ex = 0.0;
     int iter_ex = 0, solved = 0;
