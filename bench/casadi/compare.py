@@ -38,7 +38,7 @@ How the problem maps to the paper (eq. 10-17) and to planner/src/ocp.cpp, which 
   from the JSON's "initial_guess" (Tandem's own starting point). Without it, a linear blend is
   used and the row is marked "not like-for-like": t_opt is a local optimum of the guess.
 Forward kinematics is symbolic, from the URDF (revolute, continuous, prismatic, fixed joints),
-in Tandem's joint order; it is checked at Tandem's solution (every target within 1e-6) before
+in Tandem's joint order; it is checked at Tandem's solution (every target within 1e-4) before
 solving, and the run aborts if it does not match.
 """
 import os
@@ -63,7 +63,9 @@ import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
-FK_TOLERANCE = 1e-6  # m and error-quaternion norm, at Tandem's solution
+# m and error-quaternion norm at Tandem's solution: Ipopt meets the targets to about its tol (1e-6),
+# a kinematics mismatch (joint order, an origin, a frame) misses them by far more.
+FK_TOLERANCE = 1e-4
 WORSE_FLAG = 0.005  # Tandem's t_opt this much above CasADi's is flagged
 
 
