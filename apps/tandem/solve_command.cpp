@@ -5,6 +5,7 @@
 #include <iostream>
 #include <iterator>
 #include <lcm/lcm-cpp.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "json.hpp"
@@ -262,14 +263,14 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
 // Sends the plan once as trajectory_t, to start now: the robots (tandem-sim) follow it without a
 // planner daemon.
 void publish(const std::string& channel, const planner::Scenario& scenario,
-             const planner::OcpSolution& s) {
+             const planner::OcpSolution& s, std::optional<int64_t> start_utime) {
   const char* env = std::getenv("TANDEM_LCM_URL");
   const std::string url = env ? env : "memq://";
   lcm::LCM lcm(url);
   if (!lcm.good()) throw Error("cannot open LCM at '" + url + "'");
-  const int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
-                          std::chrono::system_clock::now().time_since_epoch())
-                          .count();
+  const int64_t now = start_utime.value_or(std::chrono::duration_cast<std::chrono::microseconds>(
+                                               std::chrono::system_clock::now().time_since_epoch())
+                                               .count());
   const std::vector<std::uint8_t> bytes =
       messaging::encode_to_vector(planner::trajectory_message(scenario.problem, s, 1, 0, now, now));
   if (lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size())) != 0)
@@ -280,6 +281,7 @@ void publish(const std::string& channel, const planner::Scenario& scenario,
 
 int solve_command(const Args& args) {
   std::string scenario_file, csv, json_file, channel;
+  std::optional<int64_t> start_utime;  // of the published plan; default: now
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--csv" && i + 1 < args.size()) {
       csv = args[++i];
@@ -287,17 +289,19 @@ int solve_command(const Args& args) {
       json_file = args[++i];
     } else if (args[i] == "--publish" && i + 1 < args.size()) {
       channel = args[++i];
+    } else if (args[i] == "--start-utime" && i + 1 < args.size()) {
+      start_utime = std::stoll(args[++i]);
     } else if (scenario_file.empty() && args[i].rfind("--", 0) != 0) {
       scenario_file = args[i];
     } else {
-      std::cerr
-          << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL]\n";
+      std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish "
+                   "CHANNEL [--start-utime US]]\n";
       return 2;
     }
   }
   if (scenario_file.empty()) {
-    std::cerr
-        << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL]\n";
+    std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL "
+                 "[--start-utime US]]\n";
     return 2;
   }
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
@@ -337,7 +341,7 @@ int solve_command(const Args& args) {
     write_csv(csv, scenario, s);
     std::printf("trajectory written to %s\n", csv.c_str());
   }
-  if (!channel.empty()) publish(channel, scenario, s);
+  if (!channel.empty()) publish(channel, scenario, s, start_utime);
   return 0;
 }
 

@@ -29,6 +29,7 @@ const char* kUsage =
     "  --impulse T R J DQD  at simulated time T add DQD to joint J's velocity of robot R\n"
     "  --seed N             for noise and drops (1)\n"
     "  --start-utime US     utime of simulated time 0 (default: the wall clock at start)\n"
+    "  --wait-for-plan      keep the clock at 0 until the first plan arrives (log tests)\n"
     "  --state-channel C, --trajectory-channel C\n";
 
 double number(const std::string& s, const char* what) {
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
     const char* env_url = std::getenv("TANDEM_LCM_URL");
     std::string url = env_url ? env_url : "memq://";
     double duration = -1.0, speed = 1.0;
+    bool wait_for_plan = false;
     struct Impulse {
       double t;
       std::string robot, joint;
@@ -93,6 +95,8 @@ int main(int argc, char** argv) {
       else if (a == "--start-utime")
         settings.start_utime =
             static_cast<int64_t>(number(value("--start-utime"), "--start-utime"));
+      else if (a == "--wait-for-plan")
+        wait_for_plan = true;
       else if (a == "--state-channel")
         settings.state_channel = value("--state-channel");
       else if (a == "--trajectory-channel")
@@ -115,6 +119,11 @@ int main(int argc, char** argv) {
     tandem::sim::MockRobots robots(lcm, scenario, settings);
     std::signal(SIGINT, [](int) { stop = 1; });
     std::signal(SIGTERM, [](int) { stop = 1; });
+    // The clock starts with the first plan: runs then do not depend on how fast this machine is.
+    while (wait_for_plan && !stop && robots.plans_received() == 0) {
+      lcm.handleTimeout(100);
+      robots.take_messages();
+    }
     const auto wall_start = std::chrono::steady_clock::now();
     size_t reported = 0;
     while (!stop && (duration < 0.0 || robots.time() < duration)) {

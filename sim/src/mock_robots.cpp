@@ -74,9 +74,13 @@ void MockRobots::publish_due() {
   }
 }
 
-bool MockRobots::step() {
+void MockRobots::take_messages() {
   while (lcm_.handleTimeout(0) > 0) {
   }
+}
+
+bool MockRobots::step() {
+  take_messages();
   bool ok = true;
   for (auto& r : robots_)
     if (!r.sim->step()) {

@@ -20,4 +20,4 @@ add_test(NAME sim.tracks_a_published_plan_over_udpm
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml)
 set_tests_properties(sim.tracks_a_published_plan_over_udpm PROPERTIES
   ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "1 passed, 0 failed"
-  TIMEOUT 60)
+  TIMEOUT 600)  # about 1 s in the ci preset; minutes under the sanitizers (debug preset)

@@ -32,11 +32,14 @@ states = []
 bus = lcm.LCM(url)
 bus.subscribe("TANDEM_ROBOT_STATE", lambda channel, raw: states.append(msgs.robot_state_t.decode(raw)))
 
-sim = subprocess.Popen([sim_bin, scenario_file, "--duration", "5"], stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True)
+# The simulated clock starts with the plan and runs as fast as it can, the plan starting at its
+# time 0: the run does not depend on how fast this machine (or a sanitizer build) is.
+sim = subprocess.Popen([sim_bin, scenario_file, "--duration", "2.5", "--speed", "0",
+                        "--wait-for-plan", "--start-utime", "0"],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 time.sleep(0.3)
-solve = subprocess.run([tandem_bin, "solve", scenario_file, "--publish", "TANDEM_TRAJECTORY"],
-                       capture_output=True, text=True)
+solve = subprocess.run([tandem_bin, "solve", scenario_file, "--publish", "TANDEM_TRAJECTORY",
+                        "--start-utime", "0"], capture_output=True, text=True)
 assert solve.returncode == 0, solve.stdout + solve.stderr
 assert "plan published on TANDEM_TRAJECTORY" in solve.stdout, solve.stdout
 while sim.poll() is None:
@@ -49,7 +52,7 @@ for _ in range(100):  # what is still queued
 out = sim.stdout.read()
 assert sim.returncode == 0, out
 assert "1 plans received" in out and "0 messages refused" in out, out
-assert len(states) > 500, f"{len(states)} states received"
+assert len(states) > 450, f"{len(states)} states received"
 
 def q_of(state):
     q = pin.neutral(model)

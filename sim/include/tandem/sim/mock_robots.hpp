@@ -38,6 +38,8 @@ class MockRobots {
   /// One control period: takes the messages that arrived, steps every robot, publishes the
   /// states that are due. False when a robot's integration failed (see errors()).
   bool step();
+  /// Takes the messages that arrived, without stepping.
+  void take_messages();
 
   double time() const;
   size_t size() const { return robots_.size(); }
