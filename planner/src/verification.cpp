@@ -21,10 +21,11 @@ void interpolate(const OcpSolution& solution, size_t robot, double t, Eigen::Vec
   const auto& Q = solution.q[robot];
   const auto& V = solution.qd[robot];
   const auto& U = solution.qdd[robot];
-  const Eigen::VectorXd u0 = U.row(k).transpose(), u1 = U.row(k + 1).transpose();
+  // Views, not copies: the simulator interpolates in its control loop, which must not allocate.
+  const auto u0 = U.row(k).transpose(), u1 = U.row(k + 1).transpose();
   if (!solution.qdd_mid.empty()) {
     // Hermite-Simpson: the acceleration quadratic through u0, u_m, u1, integrated exactly.
-    const Eigen::VectorXd um = solution.qdd_mid[robot].row(k).transpose();
+    const auto um = solution.qdd_mid[robot].row(k).transpose();
     qdd = u0 * (2 * s * s - 3 * s + 1) + um * (4 * s - 4 * s * s) + u1 * (2 * s * s - s);
     const double s2 = s * s, s3 = s2 * s, s4 = s3 * s;
     qd = V.row(k).transpose() + h * (u0 * (2 * s3 / 3 - 1.5 * s2 + s) + um * (2 * s2 - 4 * s3 / 3) +
