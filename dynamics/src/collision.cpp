@@ -40,7 +40,10 @@ double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, co
   check_size("sphere_distance", "gradient", gradient.size(), model.nv());
   double norm = 0.0;
   const Eigen::Vector3d n = pair_geometry(model, ws, a, ws.Jp_a, model, ws, b, ws.Jp_b, norm);
-  gradient.noalias() = (ws.Jp_a - ws.Jp_b).transpose() * n;
+  // Two products rather than (Jp_a - Jp_b)^T n, whose difference Eigen would put in a heap
+  // temporary: this runs in every NLP evaluation.
+  gradient.noalias() = ws.Jp_a.transpose() * n;
+  gradient.noalias() -= ws.Jp_b.transpose() * n;
   return norm - a.sphere().radius - b.sphere().radius;
 }
 
@@ -49,10 +52,12 @@ void add_sphere_distance_hessian(const Model& model, Workspace& ws, const Sphere
   double norm = 0.0;
   const Eigen::Vector3d n = pair_geometry(model, ws, a, ws.Jp_a, model, ws, b, ws.Jp_b, norm);
   // d^2 |d| = J^T (I - n n^T) J / |d| + n . d^2 d, with d = c_a - c_b and J = Jp_a - Jp_b.
+  // P J goes into Jp_b (free once J is formed): a triple product would allocate its temporary.
   ws.Jp_a -= ws.Jp_b;
   if (norm > 1e-12) {
     const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) * (weight / norm);
-    H.noalias() += ws.Jp_a.transpose() * P * ws.Jp_a;
+    ws.Jp_b.noalias() = P * ws.Jp_a;
+    H.noalias() += ws.Jp_a.transpose() * ws.Jp_b;
   }
   add_point_hessian(model, ws, a.group->frame, a.sphere().center, weight * n, H);
   add_point_hessian(model, ws, b.group->frame, b.sphere().center, -weight * n, H);
@@ -68,7 +73,7 @@ double sphere_distance(const Model& model_a, Workspace& ws_a, const SphereRef& a
   const Eigen::Vector3d n =
       pair_geometry(model_a, ws_a, a, ws_a.Jp_a, model_b, ws_b, b, ws_b.Jp_a, norm);
   gradient_a.noalias() = ws_a.Jp_a.transpose() * n;
-  gradient_b.noalias() = -(ws_b.Jp_a.transpose() * n);
+  gradient_b.noalias() = ws_b.Jp_a.transpose() * (-n);
   return norm - a.sphere().radius - b.sphere().radius;
 }
 
@@ -83,11 +88,14 @@ void add_sphere_distance_hessian(const Model& model_a, Workspace& ws_a, const Sp
   const Eigen::Vector3d n =
       pair_geometry(model_a, ws_a, a, ws_a.Jp_a, model_b, ws_b, b, ws_b.Jp_a, norm);
   // As for one robot, with J = [Jp_a, -Jp_b] over the stacked (q_a, q_b).
+  // P J of each robot goes into its Jp_b, so that no product needs a heap temporary.
   if (norm > 1e-12) {
     const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) * (weight / norm);
-    H_aa.noalias() += ws_a.Jp_a.transpose() * P * ws_a.Jp_a;
-    H_bb.noalias() += ws_b.Jp_a.transpose() * P * ws_b.Jp_a;
-    H_ba.noalias() -= ws_b.Jp_a.transpose() * P * ws_a.Jp_a;
+    ws_a.Jp_b.noalias() = P * ws_a.Jp_a;
+    ws_b.Jp_b.noalias() = P * ws_b.Jp_a;
+    H_aa.noalias() += ws_a.Jp_a.transpose() * ws_a.Jp_b;
+    H_bb.noalias() += ws_b.Jp_a.transpose() * ws_b.Jp_b;
+    H_ba.noalias() -= ws_b.Jp_a.transpose() * ws_a.Jp_b;
   }
   add_point_hessian(model_a, ws_a, a.group->frame, a.sphere().center, weight * n, H_aa);
   add_point_hessian(model_b, ws_b, b.group->frame, b.sphere().center, -weight * n, H_bb);
