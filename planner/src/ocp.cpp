@@ -20,6 +20,7 @@
 #include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
+#include "tandem/planner/verification.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -158,6 +159,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   OcpSolution solution;
   std::vector<Number> x_solution;  ///< the last solve's primal solution
   std::vector<Number> x_start;     ///< where the next solve starts (the guess if empty)
+  /// Ipopt stops at the first iteration after this time.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 
   /// A collision constraint: sphere pair p (index into the candidate pairs) at knot k.
   struct CollisionRow {
@@ -181,6 +184,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     build_hessian_structure();
   }
 
+  const std::vector<CollisionRow>& active() const { return active_; }
+  /// Robot r's configuration at each waypoint, from inverse kinematics.
+  const std::vector<std::vector<Eigen::VectorXd>>& q_goal() const { return q_goal_; }
+  /// Puts the problem's starts into knot 0 of x_start.
+  void set_start_knot() {
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
+        const auto iq = static_cast<size_t>(q_index(0, static_cast<int>(r), j));
+        x_start[iq] = robots_[r].q0[j];
+        x_start[iq + static_cast<size_t>(nt_)] =
+            robots_[r].qd0.size() > 0 ? robots_[r].qd0[j] : 0.0;
+      }
+  }
+
   /// The candidate rows whose distance along trajectory x is below `threshold` (m).
   std::vector<CollisionRow> close_pairs(const Number* x, double threshold) {
     std::vector<CollisionRow> rows;
@@ -189,6 +206,131 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (size_t p = 0; p < pairs_.size(); ++p)
         if (distance(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
     }
+    return rows;
+  }
+
+  /// The next solve starts at the last solution with its multipliers.
+  void start_from_last_solve() {
+    x_start = x_solution;
+    z_L_start_ = z_L_solution_;
+    z_U_start_ = z_U_solution_;
+    lambda_start_.assign(lambda_solution_.begin(), lambda_solution_.begin() + collision_row0_);
+    warm_rows_ = solved_active_;
+    warm_row_lambda_.assign(lambda_solution_.begin() + collision_row0_, lambda_solution_.end());
+  }
+
+  /// What a re-solve needs of an accepted solve: its variables and multipliers and where they
+  /// sit. Plain data, so that it outlives the NLP it came from.
+  struct Snapshot {
+    int K = 0, grasp_row0 = 0, collision_row0 = 0;
+    struct TargetRows {
+      int robot, waypoint, frame, row;
+    };
+    std::vector<TargetRows> targets;
+    std::vector<CollisionRow> active;
+    std::vector<Number> z_L, z_U, lambda;
+    OcpSolution trajectory;  ///< knot times, q, qd, u
+  };
+  /// The last solve's.
+  Snapshot snapshot() const {
+    Snapshot s;
+    s.K = K_;
+    s.grasp_row0 = grasp_row0_;
+    s.collision_row0 = collision_row0_;
+    for (const Target& t : targets_)
+      s.targets.push_back({t.robot, t.target->waypoint, t.target->frame, t.row});
+    s.active = solved_active_;
+    s.z_L = z_L_solution_;
+    s.z_U = z_U_solution_;
+    s.lambda = lambda_solution_;
+    s.trajectory = solution;
+    return s;
+  }
+
+  /// The next solve starts from snapshot s, `elapsed` s into it, its first `dropped` phases done
+  /// (this NLP has the others, the same robots and N): the first remaining phase is squeezed
+  /// into what remains of it, the others keep their times. Primal values are the snapshot's
+  /// interpolant at the old times of the new knots, multipliers those of the nearest old knot
+  /// or interval. Returns the collision rows so carried over; the caller activates them.
+  std::vector<CollisionRow> shift_from(const Snapshot& s, double elapsed, int dropped) {
+    const Eigen::VectorXd& T = s.trajectory.times;
+    auto old_time = [&](int k) {
+      const int p = std::min(k / N_, P_ - 1);
+      const int op = p + dropped;
+      const double begin = p == 0 ? elapsed : T[op * N_];
+      return begin + (T[(op + 1) * N_] - begin) * (k - p * N_) / N_;
+    };
+    auto interval = [&](double t) {
+      const auto i = std::upper_bound(T.data(), T.data() + T.size(), t) - T.data() - 1;
+      return std::clamp(static_cast<int>(i), 0, s.K - 1);
+    };
+    auto nearest = [&](double t) {
+      const int i = interval(t);
+      return t - T[i] <= T[i + 1] - t ? i : i + 1;
+    };
+    x_start.assign(static_cast<size_t>(n_), 0.0);
+    z_L_start_.assign(static_cast<size_t>(n_), 0.0);
+    z_U_start_.assign(static_cast<size_t>(n_), 0.0);
+    lambda_start_.assign(static_cast<size_t>(collision_row0_), 0.0);
+    Eigen::VectorXd q, qd, qdd;
+    for (int k = 0; k <= K_; ++k) {
+      const double t = old_time(k);
+      const int i = interval(t);
+      const double f = std::clamp((t - T[i]) / (T[i + 1] - T[i]), 0.0, 1.0);
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        interpolate(s.trajectory, r, t, q, qd, qdd);
+        const Eigen::MatrixXd& u = s.trajectory.u[r];
+        for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
+          const auto iq = static_cast<size_t>(q_index(k, static_cast<int>(r), j));
+          x_start[iq] = q[j];
+          x_start[iq + static_cast<size_t>(nt_)] = qd[j];
+          x_start[iq + 2 * static_cast<size_t>(nt_)] = (1.0 - f) * u(i, j) + f * u(i + 1, j);
+        }
+      }
+      const int kk = nearest(t);
+      for (int v = 0; v < block_; ++v) {
+        z_L_start_[static_cast<size_t>(k * block_ + v)] =
+            s.z_L[static_cast<size_t>(kk * block_ + v)];
+        z_U_start_[static_cast<size_t>(k * block_ + v)] =
+            s.z_U[static_cast<size_t>(kk * block_ + v)];
+      }
+    }
+    const int old_h0 = (s.K + 1) * block_;
+    for (int k = 0; k < K_; ++k) {
+      const int i = interval(0.5 * (old_time(k) + old_time(k + 1)));
+      x_start[static_cast<size_t>(h_index(k))] = old_time(k + 1) - old_time(k);
+      z_L_start_[static_cast<size_t>(h_index(k))] = s.z_L[static_cast<size_t>(old_h0 + i)];
+      z_U_start_[static_cast<size_t>(h_index(k))] = s.z_U[static_cast<size_t>(old_h0 + i)];
+      for (int row = 0; row < 2 * nt_; ++row)
+        lambda_start_[static_cast<size_t>(k * 2 * nt_ + row)] =
+            s.lambda[static_cast<size_t>(i * 2 * nt_ + row)];
+    }
+    for (int p = 0; p < P_; ++p)
+      for (int i = 0; i + 1 < N_; ++i)
+        lambda_start_[static_cast<size_t>(K_ * 2 * nt_ + p * (N_ - 1) + i)] =
+            s.lambda[static_cast<size_t>(s.K * 2 * nt_ + (p + dropped) * (N_ - 1) + i)];
+    for (const Target& t : targets_)
+      for (const auto& o : s.targets)
+        if (o.robot == t.robot && o.frame == t.target->frame &&
+            o.waypoint == t.target->waypoint + dropped)
+          for (int i = 0; i < t.size; ++i)
+            lambda_start_[static_cast<size_t>(t.row + i)] =
+                s.lambda[static_cast<size_t>(o.row + i)];
+    std::vector<CollisionRow> rows;
+    warm_row_lambda_.clear();
+    for (int k = 1; k <= K_; ++k) {
+      const int kk = std::max(1, nearest(old_time(k)));
+      for (int i = 0; i < link_rows_; ++i)
+        lambda_start_[static_cast<size_t>(grasp_row0_ + (k - 1) * link_rows_ + i)] =
+            s.lambda[static_cast<size_t>(s.grasp_row0 + (kk - 1) * link_rows_ + i)];
+      const auto first = std::lower_bound(s.active.begin(), s.active.end(), CollisionRow{kk, 0});
+      for (auto o = first; o != s.active.end() && o->knot == kk; ++o) {
+        rows.push_back({k, o->pair});
+        warm_row_lambda_.push_back(
+            s.lambda[static_cast<size_t>(s.collision_row0 + (o - s.active.begin()))]);
+      }
+    }
+    warm_rows_ = rows;
     return rows;
   }
 
@@ -222,11 +364,14 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           // at rest; waypoints in between are passed with any velocity.
           x_l[iq] = k == 0 ? robots_[r].q0[j] : joint.lower;
           x_u[iq] = k == 0 ? robots_[r].q0[j] : joint.upper;
-          const bool at_rest = k == 0 || k == K_;
-          x_l[iq + nt_] = at_rest ? 0.0 : -joint.velocity_limit;
-          x_u[iq + nt_] = at_rest ? 0.0 : joint.velocity_limit;
+          const bool fixed = k == 0 || k == K_;
+          const double v = k == 0 && robots_[r].qd0.size() > 0 ? robots_[r].qd0[j] : 0.0;
+          const double v_max = settings_.limit_scale * joint.velocity_limit;
+          x_l[iq + nt_] = fixed ? v : -v_max;
+          x_u[iq + nt_] = fixed ? v : v_max;
           // FD drives the arm joints by effort, INT every joint by acceleration.
-          const double u_max = fd() && !split_[r].is_platform(j) ? joint.effort_limit : acc[j];
+          const double u_max = fd() && !split_[r].is_platform(j) ? joint.effort_limit
+                                                                 : settings_.limit_scale * acc[j];
           x_l[iq + 2 * nt_] = -u_max;
           x_u[iq + 2 * nt_] = u_max;
         }
@@ -248,22 +393,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool get_starting_point(Index, bool, Number* x, bool init_z, Number* z_L, Number* z_U, Index,
                           bool init_lambda, Number* lambda) override {
     if (!x_start.empty()) {
-      // Warm start from the last solve: primal and multipliers; the rows of collision pairs
-      // added since start at zero.
+      // Warm start (start_from_last_solve, shift_from): primal and multipliers; the rows of
+      // collision pairs added since start at zero.
       std::copy(x_start.begin(), x_start.end(), x);
       if (init_z) {
-        std::copy(z_L_solution_.begin(), z_L_solution_.end(), z_L);
-        std::copy(z_U_solution_.begin(), z_U_solution_.end(), z_U);
+        std::copy(z_L_start_.begin(), z_L_start_.end(), z_L);
+        std::copy(z_U_start_.begin(), z_U_start_.end(), z_U);
       }
       if (init_lambda) {
-        std::copy(lambda_solution_.begin(), lambda_solution_.begin() + collision_row0_, lambda);
+        std::copy(lambda_start_.begin(), lambda_start_.end(), lambda);
         for (size_t i = 0; i < active_.size(); ++i) {
-          const auto found =
-              std::lower_bound(solved_active_.begin(), solved_active_.end(), active_[i]);
+          const auto found = std::lower_bound(warm_rows_.begin(), warm_rows_.end(), active_[i]);
           lambda[collision_row0_ + static_cast<int>(i)] =
-              found != solved_active_.end() && *found == active_[i]
-                  ? lambda_solution_[static_cast<size_t>(collision_row0_ +
-                                                         (found - solved_active_.begin()))]
+              found != warm_rows_.end() && *found == active_[i]
+                  ? warm_row_lambda_[static_cast<size_t>(found - warm_rows_.begin())]
                   : 0.0;
         }
       }
@@ -526,6 +669,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           for (Eigen::Index r = 0; r < H.rows(); ++r) values[e++] = H(r, c);
     }
     return true;
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number,
+                             Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    return std::chrono::steady_clock::now() < deadline;
   }
 
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
@@ -1046,7 +1195,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   int collision_row0_ = 0;
   std::vector<int> hessian_knots_;  ///< knots with dense Hessian blocks, ascending
   std::vector<Number> z_L_solution_, z_U_solution_, lambda_solution_;  ///< of the last solve
-  std::vector<CollisionRow> solved_active_;        ///< the collision rows of the last solve
+  std::vector<CollisionRow> solved_active_;  ///< the collision rows of the last solve
+  /// Where a warm start begins (with x_start): bound multipliers, the multipliers of the rows
+  /// before the collision rows, and collision rows with theirs.
+  std::vector<Number> z_L_start_, z_U_start_, lambda_start_;
+  std::vector<CollisionRow> warm_rows_;
+  std::vector<Number> warm_row_lambda_;
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
@@ -1070,6 +1224,18 @@ std::string describe_start_problem(const OcpRobot& r, const std::vector<FrameTar
       return s.str();
     }
   }
+  if (r.qd0.size() > 0 && r.qd0.size() != model.nv())
+    return "robot '" + r.robot->name + "': start has " + std::to_string(r.qd0.size()) +
+           " velocities, expected " + std::to_string(model.nv());
+  for (int j = 0; j < r.qd0.size(); ++j) {
+    const auto& joint = model.joint(j);
+    if (!std::isfinite(r.qd0[j]) || std::abs(r.qd0[j]) > joint.velocity_limit) {
+      std::ostringstream s;
+      s << "robot '" << r.robot->name << "': start velocity of joint '" << joint.name
+        << "' = " << r.qd0[j] << " is beyond its limit " << joint.velocity_limit;
+      return s.str();
+    }
+  }
   for (int w = 0; w < phases; ++w) {
     bool has = false;
     for (const auto& t : targets) has |= t.waypoint == w;
@@ -1086,6 +1252,9 @@ std::string describe_grasp_problem(const OcpProblem& problem, size_t g,
   const std::string name = "grasp " + std::to_string(g);
   if (grasp.holders.size() < 2) return name + ": needs at least two holders";
   if (!std::isfinite(grasp.mass) || grasp.mass < 0.0) return name + ": mass must be >= 0";
+  if (!grasp.offsets.empty() && grasp.offsets.size() + 1 != grasp.holders.size())
+    return name + ": " + std::to_string(grasp.offsets.size()) + " offsets for " +
+           std::to_string(grasp.holders.size()) + " holders";
   for (size_t h = 0; h < grasp.holders.size(); ++h) {
     const GraspHolder& holder = grasp.holders[h];
     if (holder.robot < 0 || holder.robot >= static_cast<int>(problem.robots.size()))
@@ -1119,6 +1288,11 @@ std::string describe_grasp_problem(const OcpProblem& problem, size_t g,
 
 dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t holder) {
   if (holder == 0 || holder >= grasp.holders.size()) throw Error("grasp holder index out of range");
+  if (!grasp.offsets.empty()) {
+    if (grasp.offsets.size() + 1 != grasp.holders.size())
+      throw Error("grasp offsets do not match its holders");
+    return grasp.offsets[holder - 1];
+  }
   auto start_pose = [&](const GraspHolder& h) {
     if (h.robot < 0 || h.robot >= static_cast<int>(problem.robots.size()))
       throw Error("grasp holder names robot " + std::to_string(h.robot) + " of " +
@@ -1330,46 +1504,50 @@ Ipopt::SmartPtr<Ipopt::TNLP> make_ocp_nlp(const OcpProblem& problem, const OcpSe
   return nlp;
 }
 
-OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
-  OcpSolution failed;
-  std::vector<Number> guess;
-  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = prepare_nlp(problem, settings, guess, failed);
-  if (!Ipopt::IsValid(nlp)) return failed;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetIntegerValue("print_level", settings.print_level);
-  app->Options()->SetNumericValue("tol", settings.tolerance);
-  app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
-  app->Options()->SetNumericValue("mu_init", settings.barrier_init);
-  app->Options()->SetIntegerValue("mumps_pivot_order", settings.mumps_pivot_order);
-  // Iterative refinement only when a solve's residual asks for it (Ipopt's default is at least
-  // one step, i.e. an extra back-solve every time): robot A's Table I targets took 20 % less
-  // CPU with the same iterations and t_opt, and so did the other scenarios.
-  app->Options()->SetIntegerValue("min_refinement_steps", 0);
-  // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
-  const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
-  app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
-    failed.status = OcpStatus::kSolverFailed;
-    failed.message = "Ipopt could not be initialised";
-    return failed;
-  }
-  // The collocation NLP above gave the checks, the inverse kinematics and the guess.
-  if (settings.transcription == Transcription::kMultipleShooting)
-    return internal::solve_shooting(problem, settings, nlp->trajectory(guess.data()), *app);
-  // Collision screening: solve with the pairs that come close along the guess, then add every
-  // pair the solution brings close and solve again from there, until no pair is missing.
-  const auto start = std::chrono::steady_clock::now();
-  using Row = IntTrapezoidalNlp::CollisionRow;
-  std::vector<Row> active = nlp->close_pairs(guess.data(), settings.screening_distance);
+namespace {
+
+using Row = IntTrapezoidalNlp::CollisionRow;
+
+std::chrono::steady_clock::time_point deadline_after(std::chrono::steady_clock::time_point start,
+                                                     double budget) {
+  if (budget <= 0.0) return std::chrono::steady_clock::time_point::max();
+  return start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                     std::chrono::duration<double>(budget));
+}
+
+bool succeeded(Ipopt::ApplicationReturnStatus status) {
+  return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+}
+
+// A start at a previous solution with its multipliers (warm), or at the guess: Ipopt's pushes
+// away from the bounds and a large barrier parameter would throw a warm start away.
+void set_start_options(Ipopt::IpoptApplication& app, const OcpSettings& settings, bool warm,
+                       int max_iterations) {
+  app.Options()->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+  app.Options()->SetNumericValue("warm_start_bound_push", 1e-9);
+  app.Options()->SetNumericValue("warm_start_slack_bound_push", 1e-9);
+  app.Options()->SetNumericValue("warm_start_mult_bound_push", 1e-9);
+  app.Options()->SetNumericValue("mu_init",
+                                 warm ? settings.warm_barrier_init : settings.barrier_init);
+  app.Options()->SetIntegerValue("max_iter", max_iterations);
+}
+
+// Collision screening: solves with the rows `active`, then adds every pair the solution brings
+// close and solves again from there, until no pair is missing. `reuse`: the NLP has these rows
+// and Ipopt has seen it, so it re-solves the same object without rebuilding its structures.
+Ipopt::ApplicationReturnStatus solve_screened(Ipopt::IpoptApplication& app,
+                                              const Ipopt::SmartPtr<IntTrapezoidalNlp>& nlp,
+                                              std::vector<Row>& active, const OcpSettings& settings,
+                                              bool reuse, int max_iterations, int& iterations,
+                                              int& rounds) {
   Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
-  int iterations = 0, rounds = 0;
-  for (;; ++rounds) {
-    nlp->set_active(active);
-    status = app->OptimizeTNLP(nlp);
-    iterations += Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
-    const bool ok = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
-    if (!ok || rounds >= settings.max_screening_rounds) break;
+  iterations = 0;
+  for (rounds = 0;; ++rounds) {
+    if (rounds > 0 || !reuse) nlp->set_active(active);
+    status = rounds == 0 && reuse ? app.ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp))
+                                  : app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    iterations += Ipopt::IsValid(app.Statistics()) ? app.Statistics()->IterationCount() : 0;
+    if (!succeeded(status) || rounds >= settings.max_screening_rounds) break;
     std::vector<Row> close = nlp->close_pairs(
         nlp->x_solution.data(), settings.collision_margin + 0.5 * settings.screening_distance);
     std::vector<Row> missing;
@@ -1380,27 +1558,202 @@ OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
     std::set_union(active.begin(), active.end(), missing.begin(), missing.end(),
                    std::back_inserter(merged));
     active = std::move(merged);
-    nlp->x_start = nlp->x_solution;
-    // The next round starts at the last solution with its multipliers: Ipopt's pushes away from
-    // the bounds and a large barrier parameter would throw that start away.
-    app->Options()->SetStringValue("warm_start_init_point", "yes");
-    app->Options()->SetNumericValue("warm_start_bound_push", 1e-9);
-    app->Options()->SetNumericValue("warm_start_slack_bound_push", 1e-9);
-    app->Options()->SetNumericValue("warm_start_mult_bound_push", 1e-9);
-    app->Options()->SetNumericValue("mu_init", settings.warm_barrier_init);
+    nlp->start_from_last_solve();
+    set_start_options(app, settings, true, max_iterations);
   }
-  OcpSolution solution = nlp->solution;
-  solution.guess = std::make_shared<const OcpSolution>(nlp->trajectory(guess.data()));
-  solution.solve_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  solution.ipopt_status = static_cast<int>(status);
-  solution.iterations = iterations;
-  solution.collision_rows = static_cast<int>(active.size());
-  solution.screening_rounds = rounds + 1;
-  const bool ok = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
-  solution.status = ok ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
-  if (!ok) solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
+  return status;
+}
+
+}  // namespace
+
+struct OcpSolver::Impl {
+  OcpSettings settings;
+  OcpProblem problem;  ///< the NLP refers to it
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  bool solved = false;  ///< the last solve succeeded
+  bool seen = false;    ///< Ipopt has solved the NLP object with its current rows
+  // The accepted solve: where re-solves start, its problem and IK configurations, and how many
+  // of its phases the current NLP has dropped.
+  std::unique_ptr<const IntTrapezoidalNlp::Snapshot> accepted;
+  OcpProblem accepted_problem;
+  std::vector<std::vector<Eigen::VectorXd>> accepted_q_goal;
+  int dropped = 0;
+
+  OcpSolution finish(Ipopt::ApplicationReturnStatus status,
+                     std::chrono::steady_clock::time_point start, int iterations, int rounds) {
+    OcpSolution solution = nlp->solution;
+    solution.solve_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    solution.ipopt_status = static_cast<int>(status);
+    solution.iterations = iterations;
+    solution.collision_rows = static_cast<int>(nlp->active().size());
+    solution.screening_rounds = rounds + 1;
+    solved = succeeded(status);
+    seen = true;
+    solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
+    if (status == Ipopt::User_Requested_Stop)
+      solution.message = "out of time (Ipopt stopped at the deadline)";
+    else if (!solved)
+      solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
+    return solution;
+  }
+};
+
+OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>()) {
+  impl_->settings = settings;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetIntegerValue("print_level", settings.print_level);
+  app->Options()->SetNumericValue("tol", settings.tolerance);
+  app->Options()->SetIntegerValue("mumps_pivot_order", settings.mumps_pivot_order);
+  // Iterative refinement only when a solve's residual asks for it (Ipopt's default is at least
+  // one step, i.e. an extra back-solve every time): robot A's Table I targets took 20 % less
+  // CPU with the same iterations and t_opt, and so did the other scenarios.
+  app->Options()->SetIntegerValue("min_refinement_steps", 0);
+  // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
+  const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
+  app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
+  if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt could not be initialised");
+  impl_->app = app;
+}
+
+OcpSolver::~OcpSolver() = default;
+
+OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
+  Impl& s = *impl_;
+  s.accepted.reset();
+  s.solved = s.seen = false;
+  s.nlp = nullptr;
+  s.problem = problem;
+  OcpSolution failed;
+  std::vector<Number> guess;
+  s.nlp = prepare_nlp(s.problem, s.settings, guess, failed);
+  if (!Ipopt::IsValid(s.nlp)) return failed;
+  for (Grasp& g : s.problem.grasps)
+    if (g.offsets.empty())
+      for (size_t h = 1; h < g.holders.size(); ++h)
+        g.offsets.push_back(grasp_offset(s.problem, g, h));
+  set_start_options(*s.app, s.settings, false, s.settings.max_iterations);
+  // The collocation NLP above gave the checks, the inverse kinematics and the guess.
+  if (s.settings.transcription == Transcription::kMultipleShooting)
+    return internal::solve_shooting(s.problem, s.settings, s.nlp->trajectory(guess.data()), *s.app);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Row> active = s.nlp->close_pairs(guess.data(), s.settings.screening_distance);
+  int iterations = 0, rounds = 0;
+  s.nlp->deadline = deadline_after(start, time_budget);
+  const Ipopt::ApplicationReturnStatus status = solve_screened(
+      *s.app, s.nlp, active, s.settings, false, s.settings.max_iterations, iterations, rounds);
+  OcpSolution solution = s.finish(status, start, iterations, rounds);
+  solution.guess = std::make_shared<const OcpSolution>(s.nlp->trajectory(guess.data()));
   return solution;
+}
+
+void OcpSolver::accept() {
+  Impl& s = *impl_;
+  if (!s.solved || s.settings.transcription != Transcription::kTrapezoidal)
+    throw Error("OcpSolver::accept: no solved trapezoidal-collocation solution to accept");
+  s.accepted = std::make_unique<const IntTrapezoidalNlp::Snapshot>(s.nlp->snapshot());
+  s.accepted_problem = s.problem;
+  s.accepted_q_goal = s.nlp->q_goal();
+  s.dropped = 0;
+}
+
+bool OcpSolver::has_accepted() const {
+  return impl_->accepted != nullptr;
+}
+
+const OcpProblem& OcpSolver::problem() const {
+  return impl_->problem;
+}
+
+OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
+                               const std::vector<Eigen::VectorXd>& qd0, double elapsed,
+                               double time_budget) {
+  Impl& s = *impl_;
+  OcpSolution failed;
+  failed.status = OcpStatus::kInvalidStart;
+  if (!s.accepted) {
+    failed.message = "no accepted solution to start from";
+    return failed;
+  }
+  const size_t R = s.accepted_problem.robots.size();
+  if (q0.size() != R || qd0.size() != R) {
+    failed.message =
+        "starts for " + std::to_string(q0.size()) + " robots, the problem has " + std::to_string(R);
+    return failed;
+  }
+  // The phases done by `elapsed`, and what remains of the first one left.
+  const Eigen::VectorXd& durations = s.accepted->trajectory.phase_durations;
+  int dropped = 0;
+  double phase_end = durations[0];
+  while (dropped + 1 < durations.size() && phase_end <= elapsed) phase_end += durations[++dropped];
+  if (!(elapsed >= 0.0) || phase_end - elapsed < 1e-3) {
+    failed.message = "elapsed time " + std::to_string(elapsed) +
+                     " s is not within the accepted plan of " +
+                     std::to_string(s.accepted->trajectory.t_opt) + " s";
+    return failed;
+  }
+  const bool rebuild = dropped != s.dropped;
+  if (rebuild) {
+    s.nlp = nullptr;
+    s.seen = false;
+    s.problem = s.accepted_problem;
+    for (OcpRobot& r : s.problem.robots) {
+      std::vector<FrameTarget> left;
+      for (FrameTarget t : r.targets)
+        if (t.waypoint >= dropped) {
+          t.waypoint -= dropped;
+          left.push_back(t);
+        }
+      r.targets = std::move(left);
+    }
+  }
+  for (size_t r = 0; r < R; ++r) {
+    s.problem.robots[r].q0 = q0[r];
+    s.problem.robots[r].qd0 = qd0[r];
+    // The targets were checked by the first solve: only the start is new.
+    failed.message = describe_start_problem(s.problem.robots[r], {}, 0);
+    if (!failed.message.empty()) return failed;
+  }
+  if (rebuild) {
+    std::vector<std::vector<Eigen::VectorXd>> q_goal;
+    for (const auto& goals : s.accepted_q_goal)
+      q_goal.emplace_back(goals.begin() + dropped, goals.end());
+    s.nlp = new IntTrapezoidalNlp(s.problem, s.settings, q_goal,
+                                  std::vector<Eigen::MatrixXd>(s.problem.robots.size()));
+    s.dropped = dropped;
+  }
+  std::vector<Row> active = s.nlp->shift_from(*s.accepted, elapsed, dropped);
+  s.nlp->set_start_knot();
+  failed.message = s.nlp->start_collision(s.nlp->x_start.data());
+  if (!failed.message.empty()) return failed;
+  std::vector<Row> close = s.nlp->close_pairs(s.nlp->x_start.data(), s.settings.screening_distance);
+  std::vector<Row> merged;
+  std::set_union(active.begin(), active.end(), close.begin(), close.end(),
+                 std::back_inserter(merged));
+  const bool reuse = s.seen && merged == s.nlp->active();
+  set_start_options(*s.app, s.settings, true, s.settings.warm_max_iterations);
+  const auto start = std::chrono::steady_clock::now();
+  s.nlp->deadline = deadline_after(start, time_budget);
+  int iterations = 0, rounds = 0;
+  const Ipopt::ApplicationReturnStatus status = solve_screened(
+      *s.app, s.nlp, merged, s.settings, reuse, s.settings.warm_max_iterations, iterations, rounds);
+  OcpSolution solution = s.finish(status, start, iterations, rounds);
+  solution.warm = true;
+  solution.reused_nlp = reuse;
+  return solution;
+}
+
+OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
+  try {
+    OcpSolver solver(settings);
+    return solver.solve(problem);
+  } catch (const Error& e) {
+    OcpSolution failed;
+    failed.message = e.what();
+    return failed;
+  }
 }
 
 }  // namespace tandem::planner

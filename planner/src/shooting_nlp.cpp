@@ -369,6 +369,8 @@ std::string describe_transcription_problem(const OcpProblem& problem, const OcpS
   if (settings.transcription != Transcription::kMultipleShooting) return "";
   if (problem.robots.size() != 1) return "multiple shooting supports one robot";
   if (!problem.grasps.empty()) return "multiple shooting supports no grasps";
+  if (problem.robots.front().qd0.size() > 0 && !problem.robots.front().qd0.isZero())
+    return "multiple shooting starts at rest";
   return "";
 }
 

@@ -22,14 +22,15 @@ enum class Cost {
   kTimeAndEffort,  ///< J2 = t_f + integral of u^T Q u, Q = effort_weight * I
 };
 
-/// One robot of the problem: where it starts (at rest) and the TCP poses it must pass through.
-/// Targets with waypoint w are met at the end of phase w; the phases are free-time segments
-/// joined continuously, and the robot is at rest at the end of the last one. Every robot needs
-/// targets at every waypoint 0..P-1.
+/// One robot of the problem: where it starts and the TCP poses it must pass through. Targets
+/// with waypoint w are met at the end of phase w; the phases are free-time segments joined
+/// continuously, and the robot is at rest at the end of the last one. Every robot needs targets
+/// at every waypoint 0..P-1.
 struct OcpRobot {
   const description::RobotDescription* robot = nullptr;
   Eigen::VectorXd q0;                ///< start positions, size nq, within limits
   std::vector<FrameTarget> targets;  ///< TCP poses, by waypoint
+  Eigen::VectorXd qd0 = {};          ///< start velocities, size nv, within limits; empty: at rest
 };
 
 /// How a grasp couples its holders' TCPs at every knot.
@@ -55,6 +56,10 @@ struct Grasp {
   /// kg; its weight is shared equally by the holders, in verification and in the FD dynamics
   double mass = 0.0;
   GraspForm form = GraspForm::kRigid;
+  /// Holder h's pose in the first holder's TCP frame at offsets[h - 1]; empty: as at the start.
+  /// A replanner fixes them when it takes the workpiece, so that measured states, never exactly
+  /// on the grasp, do not let it drift from one plan to the next.
+  std::vector<dynamics::SE3> offsets;
 };
 
 struct OcpProblem {
@@ -62,8 +67,8 @@ struct OcpProblem {
   std::vector<Grasp> grasps;
 };
 
-/// The pose of grasp holder `holder` (>= 1) in the first holder's TCP frame with every robot at
-/// its start: what the grasp keeps. Throws tandem::Error for bad indices.
+/// The pose of grasp holder `holder` (>= 1) in the first holder's TCP frame: what the grasp
+/// keeps, its offsets or else as at the robots' starts. Throws tandem::Error for bad indices.
 dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t holder);
 
 /// How the OCP becomes an NLP.
@@ -125,12 +130,19 @@ struct OcpSettings {
   /// Sphere constraints between the inter-robot spheres of every pair of robots, at every knot.
   bool inter_robot_collision = true;
   double collision_margin = 0.0;  ///< m, the least distance between sphere surfaces
+  /// The velocity and acceleration limits the OCP keeps at the knots, as a fraction of the
+  /// robots': below 1 it leaves room for the velocities trapezoidal collocation lets bulge
+  /// between knots (up to 6 % measured on re-solves) and for tracking errors.
+  double limit_scale = 1.0;
   /// Pairs enter the NLP where the trajectory brings them closer than this (m); a solve that
   /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
   /// more times. The answer is the full problem's: every pair stays constrained where it could
   /// become active.
   double screening_distance = 0.15;
   int max_screening_rounds = 5;
+  /// Ipopt iterations at most in a warm re-solve (OcpSolver::resolve): a receding-horizon cycle
+  /// that needs more keeps its last plan rather than run late.
+  int warm_max_iterations = 30;
 };
 
 enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
@@ -140,9 +152,11 @@ struct OcpSolution {
   std::string message;                               ///< why, in words, when not solved
   DynamicsModel model = DynamicsModel::kIntegrator;  ///< the model solved for
   int ipopt_status = 0;                              ///< Ipopt's ApplicationReturnStatus
-  int iterations = 0;               ///< Ipopt iterations, summed over the screening rounds
-  int collision_rows = 0;           ///< collision constraints in the last round
-  int screening_rounds = 0;         ///< solves run
+  int iterations = 0;        ///< Ipopt iterations, summed over the screening rounds
+  int collision_rows = 0;    ///< collision constraints in the last round
+  int screening_rounds = 0;  ///< solves run
+  /// OcpSolver::resolve: started from the accepted solution shifted; and on the same NLP object.
+  bool warm = false, reused_nlp = false;
   double solve_time = 0.0;          ///< s, wall clock of Ipopt
   double t_opt = 0.0;               ///< s, the sum of the phase durations
   Eigen::VectorXd phase_durations;  ///< s, one per waypoint
@@ -164,5 +178,41 @@ struct OcpSolution {
 /// gives status kInvalidStart, a target that inverse kinematics cannot reach kUnreachable, both
 /// before Ipopt runs.
 OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings = {});
+
+/// One problem solved again and again as its robots move: the receding-horizon use of the OCP
+/// (collocation only). A re-solve starts from the accepted solution and its multipliers, shifted
+/// by the time elapsed onto the new grid, and re-solves the same Ipopt NLP object when the
+/// structure (phases, collision rows) is unchanged.
+class OcpSolver {
+ public:
+  explicit OcpSolver(const OcpSettings& settings = {});
+  ~OcpSolver();
+  OcpSolver(const OcpSolver&) = delete;
+  OcpSolver& operator=(const OcpSolver&) = delete;
+
+  /// A new problem (copied; its robot descriptions must outlive the solver), solved from the
+  /// initial guess as solve_ocp does, within time_budget s of wall time (<= 0: no limit). Grasp
+  /// offsets are fixed here, from the starts, for every
+  /// re-solve. Forgets the accepted solution.
+  OcpSolution solve(const OcpProblem& problem, double time_budget = 0.0);
+  /// Makes the last solution the one re-solves start from: call it for a solution that passed
+  /// verification. Until a solution is accepted, resolve() refuses to run.
+  void accept();
+  bool has_accepted() const;
+  /// Re-solves from new starts (per robot positions q0[r] and velocities qd0[r]) measured
+  /// `elapsed` s after t = 0 of the accepted solution, which must lie before the end of its
+  /// first phase: phases that ended before are dropped. Stops after warm_max_iterations or
+  /// when `time_budget` s of wall time are spent (<= 0: no limit), with status kSolverFailed.
+  /// Grid times in the result start at 0 at the new start.
+  OcpSolution resolve(const std::vector<Eigen::VectorXd>& q0,
+                      const std::vector<Eigen::VectorXd>& qd0, double elapsed, double time_budget);
+  /// The problem of the last solve: the starts of the last re-solve, only the phases not yet
+  /// done.
+  const OcpProblem& problem() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace tandem::planner

@@ -1,0 +1,181 @@
+// OcpSolver: warm re-solves of a moving problem (the receding-horizon use of the OCP).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "tandem/planner/ocp.hpp"
+#include "tandem/planner/scenario.hpp"
+#include "tandem/planner/verification.hpp"
+
+namespace tandem::planner {
+namespace {
+
+Scenario scenario(const std::string& name) {
+  return load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml");
+}
+
+// Every robot's state on `plan` at time t.
+void states_at(const OcpSolution& plan, double t, std::vector<Eigen::VectorXd>& q,
+               std::vector<Eigen::VectorXd>& qd) {
+  q.resize(plan.q.size());
+  qd.resize(plan.q.size());
+  Eigen::VectorXd qdd;
+  for (size_t r = 0; r < plan.q.size(); ++r) interpolate(plan, r, t, q[r], qd[r], qdd);
+}
+
+// Bounds at the knots (between them trapezoidal collocation lets velocities bulge a little:
+// verification reports it), collisions on the resampled trajectory and the targets.
+void expect_feasible(const OcpProblem& problem, const OcpSolution& s) {
+  for (size_t r = 0; r < problem.robots.size(); ++r) {
+    const auto& robot = *problem.robots[r].robot;
+    for (Eigen::Index k = 0; k < s.q[r].rows(); ++k)
+      for (int j = 0; j < robot.model->nv(); ++j) {
+        const auto& joint = robot.model->joint(j);
+        EXPECT_LE(s.q[r](k, j), joint.upper + 1e-6);
+        EXPECT_GE(s.q[r](k, j), joint.lower - 1e-6);
+        EXPECT_LE(std::abs(s.qd[r](k, j)), joint.velocity_limit + 1e-6) << joint.name << k;
+        EXPECT_LE(std::abs(s.qdd[r](k, j)), robot.acceleration_limits[j] + 1e-6) << joint.name;
+      }
+  }
+  const Verification v = verify(problem, s);
+  EXPECT_GE(v.min_collision_distance, -1e-6) << v.collision_where;
+  EXPECT_LE(v.terminal_position_error, 1e-6);
+  EXPECT_LE(v.terminal_orientation_error, 1e-6);
+}
+
+// Re-solving from a state on the accepted plan: Bellman's principle says the rest of the plan
+// is still optimal, so the shifted plan is nearly the answer. Cycles of 50 ms, each accepting
+// its solution, as the planner daemon does.
+TEST(OcpSolver, WarmResolvesFromThePlanFollowItsTailInFewerIterations) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpSolver solver(sc.settings);
+  const OcpSolution cold = solver.solve(sc.problem);
+  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
+  EXPECT_FALSE(cold.warm);
+  solver.accept();
+  std::vector<Eigen::VectorXd> q, qd;
+  OcpSolution last = cold;
+  int warm_iterations = 0;
+  const int cycles = 8;
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    states_at(last, 0.05, q, qd);
+    const OcpSolution warm = solver.resolve(q, qd, 0.05, 0.0);
+    ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
+    EXPECT_TRUE(warm.warm);
+    EXPECT_TRUE(warm.reused_nlp) << "same phases and collision rows: the same NLP object";
+    EXPECT_NEAR(warm.t_opt, last.t_opt - 0.05, 0.01 * cold.t_opt);
+    EXPECT_TRUE(warm.q[0].row(0).transpose().isApprox(q[0], 1e-12));
+    EXPECT_TRUE(warm.qd[0].row(0).transpose().isApprox(qd[0], 1e-12));
+    expect_feasible(solver.problem(), warm);
+    solver.accept();
+    warm_iterations += warm.iterations;
+    last = warm;
+  }
+  std::printf("robot A: cold solve %d iterations, warm re-solves %.1f on average (%d cycles)\n",
+              cold.iterations, static_cast<double>(warm_iterations) / cycles, cycles);
+  EXPECT_LT(warm_iterations, cycles * cold.iterations);
+}
+
+TEST(OcpSolver, RecoversFromADisturbance) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpSolver solver(sc.settings);
+  const OcpSolution cold = solver.solve(sc.problem);
+  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
+  solver.accept();
+  std::vector<Eigen::VectorXd> q, qd;
+  states_at(cold, 0.2, q, qd);
+  q[0].tail(6).array() += 0.02;  // the arm knocked aside
+  qd[0].tail(6).array() -= 0.1;
+  const OcpSolution warm = solver.resolve(q, qd, 0.2, 0.0);
+  ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
+  EXPECT_TRUE(warm.q[0].row(0).transpose().isApprox(q[0], 1e-12));
+  expect_feasible(solver.problem(), warm);
+}
+
+TEST(OcpSolver, DropsTheWaypointsPassed) {
+  const Scenario sc = scenario("robot_a_waypoints");
+  OcpSolver solver(sc.settings);
+  const OcpSolution cold = solver.solve(sc.problem);
+  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
+  ASSERT_GE(cold.phase_durations.size(), 2);
+  solver.accept();
+  const double elapsed = cold.phase_durations[0] + 0.3 * cold.phase_durations[1];
+  std::vector<Eigen::VectorXd> q, qd;
+  states_at(cold, elapsed, q, qd);
+  const OcpSolution warm = solver.resolve(q, qd, elapsed, 0.0);
+  ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
+  EXPECT_FALSE(warm.reused_nlp) << "a phase fewer: a new NLP";
+  EXPECT_EQ(warm.phase_durations.size(), cold.phase_durations.size() - 1);
+  EXPECT_NEAR(warm.t_opt, cold.t_opt - elapsed, 0.01 * cold.t_opt);
+  for (const auto& t : solver.problem().robots[0].targets) EXPECT_GE(t.waypoint, 0);
+  expect_feasible(solver.problem(), warm);
+}
+
+TEST(OcpSolver, StopsAtItsDeadlineAndKeepsTheAcceptedSolution) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpSolver solver(sc.settings);
+  const OcpSolution cold = solver.solve(sc.problem);
+  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
+  solver.accept();
+  std::vector<Eigen::VectorXd> q, qd;
+  states_at(cold, 0.1, q, qd);
+  q[0].tail(6).array() += 0.05;
+  const OcpSolution late = solver.resolve(q, qd, 0.1, 1e-7);
+  EXPECT_EQ(late.status, OcpStatus::kSolverFailed);
+  EXPECT_NE(late.message.find("out of time"), std::string::npos) << late.message;
+  // The next cycle still starts from the accepted solution.
+  states_at(cold, 0.15, q, qd);
+  const OcpSolution next = solver.resolve(q, qd, 0.15, 0.0);
+  EXPECT_EQ(next.status, OcpStatus::kSolved) << next.message;
+}
+
+TEST(OcpSolver, RefusesBadStarts) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpSolver solver(sc.settings);
+  std::vector<Eigen::VectorXd> q{sc.problem.robots[0].q0}, qd{Eigen::VectorXd::Zero(10)};
+  OcpSolution s = solver.resolve(q, qd, 0.1, 0.0);
+  EXPECT_EQ(s.status, OcpStatus::kInvalidStart);
+  EXPECT_NE(s.message.find("no accepted solution"), std::string::npos) << s.message;
+  ASSERT_EQ(solver.solve(sc.problem).status, OcpStatus::kSolved);
+  solver.accept();
+  qd[0][3] = 1e3;
+  s = solver.resolve(q, qd, 0.1, 0.0);
+  EXPECT_EQ(s.status, OcpStatus::kInvalidStart);
+  EXPECT_NE(s.message.find("start velocity of joint"), std::string::npos) << s.message;
+  qd[0][3] = 0.0;
+  s = solver.resolve(q, qd, 100.0, 0.0);
+  EXPECT_NE(s.message.find("is not within the accepted plan"), std::string::npos) << s.message;
+  s = solver.resolve({}, {}, 0.1, 0.0);
+  EXPECT_NE(s.message.find("starts for 0 robots"), std::string::npos) << s.message;
+  // A cold problem with a start velocity beyond the limits is refused before Ipopt runs.
+  OcpProblem moving = sc.problem;
+  moving.robots[0].qd0 = Eigen::VectorXd::Constant(10, 1e3);
+  s = solve_ocp(moving, sc.settings);
+  EXPECT_EQ(s.status, OcpStatus::kInvalidStart);
+  EXPECT_NE(s.message.find("start velocity"), std::string::npos) << s.message;
+}
+
+// Measured states are never exactly on the grasp: the offsets taken when the workpiece is
+// grasped hold for every re-solve, so the grasp does not drift from plan to plan.
+TEST(OcpSolver, KeepsTheGraspOffsetsOfTheFirstSolve) {
+  const Scenario sc = scenario("cooperative_panel");
+  OcpSolver solver(sc.settings);
+  const OcpSolution cold = solver.solve(sc.problem);
+  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
+  solver.accept();
+  const std::vector<dynamics::SE3> offsets = solver.problem().grasps[0].offsets;
+  ASSERT_EQ(offsets.size(), 1u);
+  std::vector<Eigen::VectorXd> q, qd;
+  states_at(cold, 0.2, q, qd);
+  const OcpSolution warm = solver.resolve(q, qd, 0.2, 0.0);
+  ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
+  std::printf("cooperative panel: cold %d iterations %.0f ms, warm %d iterations %.0f ms\n",
+              cold.iterations, 1e3 * cold.solve_time, warm.iterations, 1e3 * warm.solve_time);
+  EXPECT_TRUE(solver.problem().grasps[0].offsets[0].p.isApprox(offsets[0].p, 1e-15));
+  const Verification v = verify(solver.problem(), warm);
+  EXPECT_LE(v.max_grasp_position_error, 1e-3);
+  EXPECT_LE(v.max_grasp_orientation_error, 1e-3);
+}
+
+}  // namespace
+}  // namespace tandem::planner
