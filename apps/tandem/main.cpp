@@ -1,9 +1,9 @@
-#include <malloc.h>
 
 #include <iostream>
 
 #include "commands.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/ocp.hpp"
 
 namespace {
 
@@ -29,11 +29,7 @@ commands:
 }  // namespace
 
 int main(int argc, char** argv) {
-  // MUMPS allocates and frees its work arrays at every factorization; above glibc's mmap
-  // threshold each one is mapped fresh and faulted in page by page. Keeping them on the heap
-  // measured 63k -> 5k page faults and 8 % less CPU on the cooperative panel solve.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  tandem::planner::keep_solver_memory_on_heap();
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::cout << kUsage;
     return argc < 2 ? 2 : 0;

@@ -2,6 +2,7 @@
 
 #include "tandem/planner/ocp_nlp.hpp"
 
+#include <malloc.h>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -1743,6 +1744,11 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
   solution.warm = true;
   solution.reused_nlp = reuse;
   return solution;
+}
+
+void keep_solver_memory_on_heap() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
 OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {

@@ -93,10 +93,13 @@ Grasp load_grasp(const YamlField& field, const OcpProblem& problem) {
   return grasp;
 }
 
-void load_settings(const YamlField& f, OcpSettings& s) {
+}  // namespace
+
+void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
                 "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
-                "self_collision", "collision_margin", "screening_distance"});
+                "self_collision", "collision_margin", "screening_distance", "limit_scale",
+                "warm_max_iterations"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -137,9 +140,9 @@ void load_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("self_collision")) s.self_collision = v->as_bool();
   if (auto v = f.optional("collision_margin")) s.collision_margin = v->as_double(0.0, 1.0);
   if (auto v = f.optional("screening_distance")) s.screening_distance = v->as_double(0.0, 1e9);
+  if (auto v = f.optional("limit_scale")) s.limit_scale = v->as_double(0.1, 1.0);
+  if (auto v = f.optional("warm_max_iterations")) s.warm_max_iterations = v->as_int(1, 100000);
 }
-
-}  // namespace
 
 Scenario load_scenario(const std::string& file) {
   const YamlField root = YamlField::load_file(file);
@@ -179,7 +182,7 @@ Scenario load_scenario(const std::string& file) {
   if (const auto grasps = root.optional("grasps"))
     for (size_t g = 0; g < grasps->size(); ++g)
       scenario.problem.grasps.push_back(load_grasp(grasps->at(g), scenario.problem));
-  if (const auto ocp = root.optional("ocp")) load_settings(*ocp, scenario.settings);
+  if (const auto ocp = root.optional("ocp")) load_ocp_settings(*ocp, scenario.settings);
   return scenario;
 }
 

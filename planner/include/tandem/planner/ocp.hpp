@@ -179,6 +179,12 @@ struct OcpSolution {
 /// before Ipopt runs.
 OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings = {});
 
+/// Tunes glibc's allocator for a process that solves: MUMPS allocates and frees its work arrays
+/// at every factorization; above the mmap threshold each one is mapped fresh and faulted in page
+/// by page. Keeping them on the heap measured 63k -> 5k page faults and 8 % less CPU on the
+/// cooperative panel solve. Call it once, at the start of main.
+void keep_solver_memory_on_heap();
+
 /// One problem solved again and again as its robots move: the receding-horizon use of the OCP
 /// (collocation only). A re-solve starts from the accepted solution and its multipliers, shifted
 /// by the time elapsed onto the new grid, and re-solves the same Ipopt NLP object when the

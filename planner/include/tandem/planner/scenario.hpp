@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tandem/description/robot.hpp"
+#include "tandem/description/yaml.hpp"
 #include "tandem/planner/ocp.hpp"
 
 namespace tandem::planner {
@@ -21,5 +22,8 @@ struct Scenario {
 
 /// Loads and validates a scenario. Throws tandem::Error naming the file and field.
 Scenario load_scenario(const std::string& file);
+
+/// The `ocp:` section of a scenario or planner YAML into s (keys not given keep their values).
+void load_ocp_settings(const description::YamlField& field, OcpSettings& s);
 
 }  // namespace tandem::planner

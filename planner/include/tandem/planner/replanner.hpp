@@ -1,0 +1,127 @@
+#pragma once
+// The receding-horizon loop of the planner daemon without a transport (OCS2's split of solver
+// and real-time loop): decoded messages in, plans and status messages out through a sink. Time
+// is the robots' clock, the utime of the states received, never the wall clock of arrival, so
+// replaying a log gives the same plans (only the wall-clock deadlines of the solves differ).
+//
+// A goal is solved cold from the newest states; while its plan runs, the plan is re-solved
+// every period from the newest states, warm-started from the last published plan shifted by the
+// time elapsed (OcpSolver::resolve). A plan is published only when verification at 10x the
+// grid finds it within every limit, collision-free and on its grasps; otherwise the last plan
+// stays in force (it is time-stamped: the robots keep following it) and the status says why.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tandem/description/robot.hpp"
+#include "tandem/goal_t.hpp"
+#include "tandem/planner/ocp.hpp"
+#include "tandem/planner_status_t.hpp"
+#include "tandem/robot_state_t.hpp"
+#include "tandem/trajectory_t.hpp"
+
+namespace tandem::planner {
+
+struct ReplannerSettings {
+  /// The OCP of every solve. limit_scale below 1 leaves the robots' true limits as a margin
+  /// for the velocities that bulge between knots and for tracking errors.
+  OcpSettings ocp = [] {
+    OcpSettings s;
+    s.limit_scale = 0.95;
+    return s;
+  }();
+  double period = 0.05;            ///< s of robot time between re-solves
+  double deadline_fraction = 0.8;  ///< a re-solve may take this fraction of the period (wall)
+  double cold_time_limit = 5.0;    ///< s of wall time for the solve of a new goal
+  /// s: no re-solve when less remains of the plan's current phase; the plan runs out instead.
+  double min_horizon = 0.1;
+  double state_timeout = 0.5;  ///< s: a robot whose newest state is older is not planned for
+  /// A measured position beyond a joint limit by at most this (rad or m), or a velocity beyond
+  /// by at most this fraction of its limit, is clamped (noise); farther, the state is refused.
+  double position_slack = 0.01;
+  double velocity_slack = 0.05;
+  double goal_position_tolerance = 1e-3;     ///< m: the goal is reached within it
+  double goal_orientation_tolerance = 1e-2;  ///< rad
+  double settle_time = 1.0;       ///< s after a plan's end for the robots to reach the goal
+  double status_period = 1.0;     ///< s of robot time between status messages when nothing happens
+  int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
+};
+
+/// Where the replanner's messages go.
+class ReplannerSink {
+ public:
+  virtual ~ReplannerSink() = default;
+  virtual void publish(const tandem::trajectory_t& plan) = 0;
+  virtual void publish(const tandem::planner_status_t& status) = 0;
+};
+
+class Replanner {
+ public:
+  /// The robots it plans for (robot_id = RobotDescription::name; they must outlive it).
+  /// Throws tandem::Error for bad settings or repeated robot names.
+  Replanner(std::vector<const description::RobotDescription*> robots,
+            const ReplannerSettings& settings, ReplannerSink& sink);
+
+  /// A measured state; refused with a status message naming the problem when it cannot be used.
+  void on_state(const tandem::robot_state_t& msg);
+  /// A new goal (preempting the one being worked on) or a cancel.
+  void on_goal(const tandem::goal_t& msg);
+  /// A message that could not be decoded: a status message names it.
+  void on_bad_message(const std::string& channel, const std::string& error);
+  /// Runs what is due at the newest state's time: the solve of a new goal, a re-solve, the check
+  /// that the goal is reached, a status message.
+  void update();
+
+  int8_t state() const { return state_; }
+  int64_t plan_id() const { return plan_id_; }
+  int64_t goal_id() const { return goal_id_; }
+  /// Wall times (s) and Ipopt iterations of every re-solve and cold solve so far.
+  const std::vector<double>& resolve_times() const { return resolve_times_; }
+  const std::vector<int>& resolve_iterations() const { return resolve_iterations_; }
+  const std::vector<double>& cold_times() const { return cold_times_; }
+  int replans() const { return static_cast<int>(resolve_times_.size()); }
+
+ private:
+  struct Measured {
+    bool valid = false;
+    int64_t utime = 0;
+    Eigen::VectorXd q, qd;
+  };
+  struct Goal {
+    int64_t id = 0;
+    OcpProblem problem;  ///< starts filled in when it is solved
+  };
+
+  std::string check_goal(const tandem::goal_t& msg, Goal& goal) const;
+  std::string check_state(const tandem::robot_state_t& msg, size_t& robot, Measured& m) const;
+  // Empty when every robot has a state within state_timeout of now_; else who has not.
+  std::string missing_states() const;
+  void solve_new_goal();
+  void resolve();
+  void check_reached();
+  void brake();
+  // Verification and size checks of a solution; empty when it may be published.
+  std::string check_plan(const OcpProblem& problem, const OcpSolution& plan) const;
+  void publish_plan(const OcpProblem& problem, const OcpSolution& plan);
+  void status(int8_t state, const std::string& message);
+  void status(int8_t state, const std::string& message, int64_t goal_id);
+  void report(const std::string& message);  ///< a status in the current state
+
+  std::vector<const description::RobotDescription*> robots_;
+  ReplannerSettings settings_;
+  ReplannerSink& sink_;
+  OcpSolver solver_;
+  std::vector<Measured> states_;
+  int64_t now_ = 0;  ///< us: the newest state's utime
+  int8_t state_ = tandem::planner_status_t::IDLE;
+  int64_t goal_id_ = 0, plan_id_ = 0;
+  bool pending_ = false;  ///< goal_ accepted, not yet solved
+  Goal goal_;
+  OcpSolution plan_;  ///< the plan in force
+  int64_t plan_start_ = 0, last_cycle_ = 0, last_status_ = 0;
+  OcpSolution last_solve_;  ///< for the figures of the status messages
+  std::vector<double> resolve_times_, cold_times_;
+  std::vector<int> resolve_iterations_;
+};
+
+}  // namespace tandem::planner

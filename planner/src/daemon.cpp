@@ -1,0 +1,127 @@
+#include "tandem/planner/daemon.hpp"
+
+#include <filesystem>
+
+#include "tandem/description/yaml.hpp"
+#include "tandem/dynamics/error.hpp"
+#include "tandem/messaging/checked.hpp"
+#include "tandem/planner/scenario.hpp"
+
+namespace tandem::planner {
+
+using description::YamlField;
+
+PlannerConfig load_planner_config(const std::string& file) {
+  const YamlField root = YamlField::load_file(file);
+  root.allow_keys({"lcm", "robots", "replan", "ocp"});
+  PlannerConfig c;
+  c.file = file;
+  if (const auto lcm = root.optional("lcm")) {
+    lcm->allow_keys({"url", "channels"});
+    if (const auto url = lcm->optional("url")) c.lcm_url = url->as_string();
+    if (const auto ch = lcm->optional("channels")) {
+      ch->allow_keys({"state", "goal", "trajectory", "status", "heartbeat"});
+      for (auto [key, value] : {std::pair{"state", &c.channels.state},
+                                {"goal", &c.channels.goal},
+                                {"trajectory", &c.channels.trajectory},
+                                {"status", &c.channels.status},
+                                {"heartbeat", &c.channels.heartbeat}})
+        if (const auto v = ch->optional(key)) *value = v->as_string();
+    }
+  }
+  const YamlField robots = root["robots"];
+  if (robots.size() == 0) robots.fail("at least one robot is needed");
+  for (size_t i = 0; i < robots.size(); ++i) {
+    const YamlField r = robots.at(i);
+    const std::filesystem::path p(r.as_string());
+    const std::string path =
+        p.is_absolute() ? p.string() : (std::filesystem::path(file).parent_path() / p).string();
+    try {
+      c.robots.push_back(std::make_unique<description::RobotDescription>(
+          description::load_robot_description(path)));
+    } catch (const Error& e) {
+      r.fail(e.what());
+    }
+  }
+  if (const auto rp = root.optional("replan")) {
+    rp->allow_keys({"period", "deadline_fraction", "cold_time_limit", "min_horizon",
+                    "state_timeout", "position_slack", "velocity_slack", "goal_position_tolerance",
+                    "goal_orientation_tolerance", "settle_time", "status_period"});
+    ReplannerSettings& s = c.replan;
+    for (auto [key, value, lo, hi] :
+         {std::tuple{"period", &s.period, 1e-3, 10.0},
+          {"deadline_fraction", &s.deadline_fraction, 0.01, 10.0},
+          {"cold_time_limit", &s.cold_time_limit, 1e-3, 600.0},
+          {"min_horizon", &s.min_horizon, 0.0, 10.0},
+          {"state_timeout", &s.state_timeout, 1e-3, 60.0},
+          {"position_slack", &s.position_slack, 0.0, 1.0},
+          {"velocity_slack", &s.velocity_slack, 0.0, 1.0},
+          {"goal_position_tolerance", &s.goal_position_tolerance, 1e-9, 1.0},
+          {"goal_orientation_tolerance", &s.goal_orientation_tolerance, 1e-9, 3.2},
+          {"settle_time", &s.settle_time, 0.0, 600.0},
+          {"status_period", &s.status_period, 1e-3, 600.0}})
+      if (const auto v = rp->optional(key)) *value = v->as_double(lo, hi);
+  }
+  if (const auto ocp = root.optional("ocp")) load_ocp_settings(*ocp, c.replan.ocp);
+  return c;
+}
+
+PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
+                             std::vector<const description::RobotDescription*> robots,
+                             const ReplannerSettings& settings, const PlannerChannels& channels)
+    : lcm_(lcm),
+      channels_(channels),
+      replanner_(std::move(robots), settings, *this),
+      states_(
+          lcm, channels.state,
+          [this](const tandem::robot_state_t& msg, const std::string&) {
+            replanner_.on_state(msg);
+            replanner_.update();
+          },
+          [this](const std::string& error, const std::string& channel) {
+            replanner_.on_bad_message(channel, error);
+          }),
+      goals_(
+          lcm, channels.goal,
+          [this](const tandem::goal_t& msg, const std::string&) { replanner_.on_goal(msg); },
+          [this](const std::string& error, const std::string& channel) {
+            replanner_.on_bad_message(channel, error);
+          }),
+      next_heartbeat_(std::chrono::steady_clock::now()) {}
+
+template <typename T>
+void PlannerDaemon::send(const std::string& channel, const T& msg) {
+  const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(msg);
+  lcm_.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
+}
+
+void PlannerDaemon::publish(const tandem::trajectory_t& plan) {
+  send(channels_.trajectory, plan);
+}
+
+void PlannerDaemon::publish(const tandem::planner_status_t& status) {
+  last_status_ = status;
+  send(channels_.status, status);
+}
+
+void PlannerDaemon::spin_once(int timeout_ms) {
+  if (lcm_.handleTimeout(timeout_ms) > 0)
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+  const auto now = std::chrono::steady_clock::now();
+  if (now < next_heartbeat_) return;
+  next_heartbeat_ = now + std::chrono::seconds(1);
+  tandem::heartbeat_t hb{};
+  hb.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                 std::chrono::system_clock::now().time_since_epoch())
+                 .count();
+  hb.process = "tandem-planner";
+  hb.seq = ++heartbeat_seq_;
+  send(channels_.heartbeat, hb);
+}
+
+void PlannerDaemon::run(const std::atomic<bool>& stop) {
+  while (!stop.load()) spin_once(50);
+}
+
+}  // namespace tandem::planner

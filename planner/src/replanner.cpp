@@ -1,0 +1,442 @@
+#include "tandem/planner/replanner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/kinematics.hpp"
+#include "tandem/messaging/checked.hpp"
+#include "tandem/planner/plan_message.hpp"
+#include "tandem/planner/verification.hpp"
+
+namespace tandem::planner {
+namespace {
+
+using Status = tandem::planner_status_t;
+
+std::string str(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// A goal's pose as a target: the quaternion normalised when it is nearly unit, else refused.
+std::string load_pose(const tandem::pose_t& pose, const description::RobotDescription& robot,
+                      FrameTarget& target) {
+  if (!robot.model->has_frame(pose.frame))
+    return "robot '" + robot.name + "' has no frame '" + pose.frame + "'";
+  target.frame = robot.model->frame_id(pose.frame);
+  const Eigen::Vector3d p(pose.position[0], pose.position[1], pose.position[2]);
+  const Eigen::Quaterniond q(pose.orientation[0], pose.orientation[1], pose.orientation[2],
+                             pose.orientation[3]);
+  if (!p.allFinite() || !q.coeffs().allFinite())
+    return "pose of frame '" + pose.frame + "' is not finite";
+  target.pose.p = p;
+  target.orientation = q.norm() != 0.0;  // pose_t: the zero quaternion prescribes no orientation
+  if (!target.orientation) return "";
+  if (std::abs(q.norm() - 1.0) > 1e-3)
+    return "orientation of frame '" + pose.frame + "' is not a unit quaternion (norm " +
+           str(q.norm()) + ")";
+  target.pose.R = q.normalized().toRotationMatrix();
+  return "";
+}
+
+// Worst position (m) and orientation (rad) error of robot r's targets at waypoint w.
+void target_error(const OcpRobot& r, const Eigen::VectorXd& q, int w, double& position,
+                  double& orientation) {
+  const auto& model = *r.robot->model;
+  dynamics::Workspace ws(model);
+  dynamics::forward_kinematics(model, ws, q);
+  for (const FrameTarget& t : r.targets) {
+    if (t.waypoint != w) continue;
+    const dynamics::SE3 pose = dynamics::frame_placement(model, ws, t.frame);
+    position = std::max(position, (pose.p - t.pose.p).norm());
+    if (t.orientation)
+      orientation = std::max(orientation, Eigen::AngleAxisd(t.pose.R.transpose() * pose.R).angle());
+  }
+}
+
+}  // namespace
+
+Replanner::Replanner(std::vector<const description::RobotDescription*> robots,
+                     const ReplannerSettings& settings, ReplannerSink& sink)
+    : robots_(std::move(robots)), settings_(settings), sink_(sink), solver_(settings.ocp) {
+  if (robots_.empty()) throw Error("replanner: no robot");
+  for (size_t i = 0; i < robots_.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (robots_[i]->name == robots_[j]->name)
+        throw Error("replanner: two robots are named '" + robots_[i]->name + "'");
+  if (!(settings.period > 0.0) || !(settings.deadline_fraction > 0.0) ||
+      !(settings.min_horizon >= 0.0) || !(settings.state_timeout > 0.0))
+    throw Error("replanner: period, deadline_fraction and state_timeout must be > 0");
+  states_.resize(robots_.size());
+}
+
+std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& robot,
+                                   Measured& m) const {
+  robot = robots_.size();
+  for (size_t r = 0; r < robots_.size(); ++r)
+    if (robots_[r]->name == msg.robot_id) robot = r;
+  if (robot == robots_.size()) return "state of unknown robot '" + msg.robot_id + "'";
+  const std::string who = "state of robot '" + msg.robot_id + "': ";
+  const auto& model = *robots_[robot]->model;
+  if (msg.num_joints != model.nv())
+    return who + std::to_string(msg.num_joints) + " joints, expected " + std::to_string(model.nv());
+  m.q.resize(model.nv());
+  m.qd.resize(model.nv());
+  std::vector<bool> seen(static_cast<size_t>(model.nv()), false);
+  for (int i = 0; i < msg.num_joints; ++i) {
+    const std::string& name = msg.joint_names[static_cast<size_t>(i)];
+    int j = -1;
+    for (int k = 0; k < model.nv(); ++k)
+      if (model.joint(k).name == name) j = k;
+    if (j < 0) return who + "unknown joint '" + name + "'";
+    if (seen[static_cast<size_t>(j)]) return who + "joint '" + name + "' given twice";
+    seen[static_cast<size_t>(j)] = true;
+    const auto& joint = model.joint(j);
+    const double q = msg.q[static_cast<size_t>(i)], qd = msg.qd[static_cast<size_t>(i)];
+    if (!std::isfinite(q) || !std::isfinite(qd)) return who + "joint '" + name + "' not finite";
+    if (q < joint.lower - settings_.position_slack || q > joint.upper + settings_.position_slack)
+      return who + "joint '" + name + "' at " + str(q) + ", beyond its limits [" +
+             str(joint.lower) + ", " + str(joint.upper) + "]";
+    if (std::abs(qd) > (1.0 + settings_.velocity_slack) * joint.velocity_limit)
+      return who + "joint '" + name + "' velocity " + str(qd) + " beyond its limit " +
+             str(joint.velocity_limit);
+    m.q[j] = std::clamp(q, joint.lower, joint.upper);
+    m.qd[j] = std::clamp(qd, -joint.velocity_limit, joint.velocity_limit);
+  }
+  const Measured& last = states_[robot];
+  if (last.valid && msg.utime < last.utime)
+    return who + "stale: utime " + std::to_string(msg.utime) + " is before the last state's " +
+           std::to_string(last.utime);
+  if (msg.utime < now_ - static_cast<int64_t>(settings_.state_timeout * 1e6))
+    return who + "stale: utime " + std::to_string(msg.utime) + " is more than " +
+           str(settings_.state_timeout) + " s before the newest state's " + std::to_string(now_);
+  m.valid = true;
+  m.utime = msg.utime;
+  return "";
+}
+
+void Replanner::on_state(const tandem::robot_state_t& msg) {
+  size_t robot = 0;
+  Measured m;
+  const std::string error = check_state(msg, robot, m);
+  if (!error.empty()) {
+    report(error);
+    return;
+  }
+  states_[robot] = std::move(m);
+  now_ = std::max(now_, msg.utime);
+}
+
+std::string Replanner::check_goal(const tandem::goal_t& msg, Goal& goal) const {
+  goal.id = msg.goal_id;
+  OcpProblem& p = goal.problem;
+  p.robots.clear();
+  for (const auto* robot : robots_) p.robots.push_back({robot, {}, {}});
+  if (msg.num_robots < 1) return "no robot";
+  int phases = 0;
+  std::vector<bool> named(robots_.size(), false);
+  for (const auto& g : msg.robots) {
+    size_t r = robots_.size();
+    for (size_t i = 0; i < robots_.size(); ++i)
+      if (robots_[i]->name == g.robot_id) r = i;
+    if (r == robots_.size()) return "unknown robot '" + g.robot_id + "'";
+    if (named[r]) return "robot '" + g.robot_id + "' named twice";
+    named[r] = true;
+    if (g.num_waypoints < 1) return "robot '" + g.robot_id + "' has no waypoint";
+    if (phases != 0 && g.num_waypoints != phases)
+      return "robot '" + g.robot_id + "' has " + std::to_string(g.num_waypoints) +
+             " waypoints, another robot " + std::to_string(phases);
+    phases = g.num_waypoints;
+    for (int w = 0; w < g.num_waypoints; ++w) {
+      const auto& waypoint = g.waypoints[static_cast<size_t>(w)];
+      if (waypoint.num_poses < 1)
+        return "robot '" + g.robot_id + "' waypoint " + std::to_string(w) + " has no pose";
+      for (const auto& pose : waypoint.poses) {
+        FrameTarget t;
+        const std::string error = load_pose(pose, *robots_[r], t);
+        if (!error.empty()) return "waypoint " + std::to_string(w) + ": " + error;
+        t.waypoint = w;
+        p.robots[r].targets.push_back(t);
+      }
+    }
+  }
+  for (const auto& g : msg.grasps) {
+    Grasp grasp;
+    if (g.num_holders < 2) return "a grasp needs at least two holders";
+    if (!std::isfinite(g.mass) || g.mass < 0.0) return "grasp mass " + str(g.mass);
+    grasp.mass = g.mass;
+    for (int h = 0; h < g.num_holders; ++h) {
+      const std::string& id = g.robot_ids[static_cast<size_t>(h)];
+      const std::string& frame = g.tcp_frames[static_cast<size_t>(h)];
+      int r = -1;
+      for (size_t i = 0; i < robots_.size(); ++i)
+        if (robots_[i]->name == id) r = static_cast<int>(i);
+      if (r < 0) return "grasp: unknown robot '" + id + "'";
+      if (!robots_[static_cast<size_t>(r)]->model->has_frame(frame))
+        return "grasp: robot '" + id + "' has no frame '" + frame + "'";
+      grasp.holders.push_back({r, robots_[static_cast<size_t>(r)]->model->frame_id(frame)});
+    }
+    p.grasps.push_back(grasp);
+  }
+  return "";
+}
+
+void Replanner::on_goal(const tandem::goal_t& msg) {
+  const std::string who = "goal " + std::to_string(msg.goal_id);
+  if (msg.command == tandem::goal_t::CANCEL) {
+    if (msg.goal_id != goal_id_ || (state_ != Status::PLANNING && state_ != Status::EXECUTING)) {
+      report("cancel of " + who + ": not the goal being worked on");
+      return;
+    }
+    pending_ = false;
+    if (state_ == Status::EXECUTING) brake();
+    state_ = Status::IDLE;
+    status(state_, who + " cancelled");
+    return;
+  }
+  if (msg.command != tandem::goal_t::GOAL) {
+    report(who + ": unknown command " + std::to_string(msg.command));
+    return;
+  }
+  if (msg.goal_id == goal_id_ && (state_ == Status::PLANNING || state_ == Status::EXECUTING)) {
+    report(who + " is already being worked on: ignored");
+    return;
+  }
+  Goal goal;
+  const std::string error = check_goal(msg, goal);
+  if (!error.empty()) {
+    status(Status::REJECTED, who + ": " + error, msg.goal_id);
+    return;
+  }
+  goal_ = std::move(goal);
+  goal_id_ = msg.goal_id;
+  pending_ = true;
+  state_ = Status::PLANNING;
+  update();
+}
+
+void Replanner::on_bad_message(const std::string& channel, const std::string& error) {
+  report("bad message on " + channel + ": " + error);
+}
+
+std::string Replanner::missing_states() const {
+  for (size_t r = 0; r < robots_.size(); ++r) {
+    if (!states_[r].valid) return "no state of robot '" + robots_[r]->name + "' yet";
+    if (now_ - states_[r].utime > static_cast<int64_t>(settings_.state_timeout * 1e6))
+      return "the state of robot '" + robots_[r]->name + "' is " +
+             str(1e-6 * static_cast<double>(now_ - states_[r].utime)) + " s old";
+  }
+  return "";
+}
+
+void Replanner::update() {
+  if (pending_) {
+    const std::string missing = missing_states();
+    if (missing.empty())
+      solve_new_goal();
+    else if (now_ - last_status_ >= static_cast<int64_t>(settings_.status_period * 1e6))
+      status(state_, "waiting: " + missing);
+  } else if (state_ == Status::EXECUTING) {
+    check_reached();
+    if (state_ == Status::EXECUTING) resolve();
+  }
+  if (now_ - last_status_ >= static_cast<int64_t>(settings_.status_period * 1e6))
+    status(state_, "");
+}
+
+void Replanner::solve_new_goal() {
+  pending_ = false;
+  OcpProblem problem = goal_.problem;
+  std::vector<bool> follows(robots_.size(), false);
+  for (const Grasp& g : problem.grasps)
+    for (size_t h = 1; h < g.holders.size(); ++h)
+      follows[static_cast<size_t>(g.holders[h].robot)] = true;
+  int phases = 1;
+  for (const OcpRobot& r : problem.robots)
+    for (const FrameTarget& t : r.targets) phases = std::max(phases, t.waypoint + 1);
+  for (size_t r = 0; r < robots_.size(); ++r) {
+    OcpRobot& entry = problem.robots[r];
+    entry.q0 = states_[r].q;
+    entry.qd0 = states_[r].qd;
+    if (!entry.targets.empty() || follows[r]) continue;
+    // A robot the goal does not name stays where it is, in the problem for its collisions.
+    dynamics::Workspace ws(*robots_[r]->model);
+    dynamics::forward_kinematics(*robots_[r]->model, ws, entry.q0);
+    for (int w = 0; w < phases; ++w)
+      for (const int frame : robots_[r]->tcp_frames)
+        entry.targets.push_back(
+            {frame, dynamics::frame_placement(*robots_[r]->model, ws, frame), true, w});
+  }
+  const OcpSolution s = solver_.solve(problem, settings_.cold_time_limit);
+  last_solve_ = s;
+  cold_times_.push_back(s.solve_time);
+  const std::string who = "goal " + std::to_string(goal_id_);
+  std::string error = s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s) : s.message;
+  if (!error.empty()) {
+    state_ = Status::FAILED;
+    status(state_, who + ": " + error);
+    return;
+  }
+  solver_.accept();
+  publish_plan(solver_.problem(), s);
+}
+
+void Replanner::resolve() {
+  if (!solver_.has_accepted() || now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
+    return;
+  last_cycle_ = now_;
+  const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
+  double phase_end = 0.0;
+  for (Eigen::Index p = 0; p < plan_.phase_durations.size() && phase_end <= elapsed; ++p)
+    phase_end += plan_.phase_durations[p];
+  if (phase_end - elapsed < settings_.min_horizon) return;  // the plan runs out instead
+  const std::string missing = missing_states();
+  if (!missing.empty()) {
+    report("no re-solve: " + missing + "; plan " + std::to_string(plan_id_) + " stays");
+    return;
+  }
+  std::vector<Eigen::VectorXd> q0, qd0;
+  for (const Measured& m : states_) {
+    q0.push_back(m.q);
+    qd0.push_back(m.qd);
+  }
+  const OcpSolution s =
+      solver_.resolve(q0, qd0, elapsed, settings_.deadline_fraction * settings_.period);
+  last_solve_ = s;
+  resolve_times_.push_back(s.solve_time);
+  resolve_iterations_.push_back(s.iterations);
+  std::string error = s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s) : s.message;
+  if (!error.empty()) {
+    report("re-solve: " + error + "; plan " + std::to_string(plan_id_) + " stays");
+    return;
+  }
+  solver_.accept();
+  publish_plan(solver_.problem(), s);
+}
+
+std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& plan) const {
+  const Verification v = verify(problem, plan);
+  if (v.max_bound_violation > 1e-6)
+    return "verification: " + v.bound_where + " beyond its limit by " + str(v.max_bound_violation);
+  if (v.min_collision_distance < settings_.ocp.collision_margin - 1e-6)
+    return "verification: collision, " + v.collision_where + " at " +
+           str(v.min_collision_distance) + " m";
+  if (v.max_grasp_position_error > 1e-3 || v.max_grasp_orientation_error > 1e-3)
+    return "verification: grasp error " + str(v.max_grasp_position_error) + " m, " +
+           str(v.max_grasp_orientation_error) + " rad at " + v.grasp_where;
+  if (v.terminal_position_error > 1e-4 || v.terminal_orientation_error > 1e-3)
+    return "verification: the plan ends " + str(v.terminal_position_error) + " m, " +
+           str(v.terminal_orientation_error) + " rad from its targets";
+  const int bytes = static_cast<int>(
+      messaging::encode_to_vector(trajectory_message(problem, plan, 1, 1, 0, 0)).size());
+  if (bytes > settings_.max_message_bytes)
+    return "the plan takes " + std::to_string(bytes) + " bytes, more than one datagram (" +
+           std::to_string(settings_.max_message_bytes) + ")";
+  return "";
+}
+
+void Replanner::publish_plan(const OcpProblem& problem, const OcpSolution& plan) {
+  tandem::trajectory_t msg = trajectory_message(problem, plan, ++plan_id_, goal_id_, now_, now_);
+  msg.utime = now_;
+  sink_.publish(msg);
+  plan_ = plan;
+  plan_start_ = last_cycle_ = now_;
+  state_ = Status::EXECUTING;
+  status(state_, "");
+}
+
+void Replanner::check_reached() {
+  const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
+  if (elapsed < plan_.t_opt) return;
+  double position = 0.0, orientation = 0.0;
+  const OcpProblem& problem = solver_.problem();
+  const int last = static_cast<int>(plan_.phase_durations.size()) - 1;
+  for (size_t r = 0; r < robots_.size(); ++r)
+    target_error(problem.robots[r], states_[r].q, last, position, orientation);
+  const std::string errors = str(position) + " m, " + str(orientation) + " rad";
+  const std::string who = "goal " + std::to_string(goal_id_);
+  if (position <= settings_.goal_position_tolerance &&
+      orientation <= settings_.goal_orientation_tolerance) {
+    status(Status::REACHED, who + " reached: " + errors + " from its targets");
+    state_ = Status::IDLE;
+  } else if (elapsed > plan_.t_opt + settings_.settle_time) {
+    state_ = Status::FAILED;
+    status(state_, who + " not reached " + str(settings_.settle_time) +
+                       " s after its plan ended: " + errors + " from its targets");
+  }
+}
+
+// Cancel: the plan in force, slowed to rest along its own path (s' falls linearly from 1 to 0
+// over T), so that grasps stay closed and the path stays collision-free. T grows until the
+// accelerations fit.
+void Replanner::brake() {
+  const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
+  if (elapsed >= plan_.t_opt) return;  // at rest already
+  const OcpProblem& problem = solver_.problem();
+  OcpProblem at_rest = problem;
+  for (OcpRobot& r : at_rest.robots) r.targets.clear();
+  std::string error;
+  for (double T = 0.1; T < 20.0; T *= 1.5) {
+    const int knots = 41;
+    OcpSolution b;
+    b.status = OcpStatus::kSolved;
+    b.times = Eigen::VectorXd::LinSpaced(knots, 0.0, T);
+    b.t_opt = T;
+    b.phase_durations = Eigen::VectorXd::Constant(1, T);
+    Eigen::VectorXd q, qd, qdd;
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      const int nv = robots_[r]->model->nv();
+      Eigen::MatrixXd Q(knots, nv), QD(knots, nv), QDD(knots, nv);
+      for (int k = 0; k < knots; ++k) {
+        const double t = b.times[k];
+        const double rate = 1.0 - t / T;  // s'
+        interpolate(plan_, r, std::min(elapsed + t - 0.5 * t * t / T, plan_.t_opt), q, qd, qdd);
+        Q.row(k) = q.transpose();
+        QD.row(k) = (rate * qd).transpose();
+        QDD.row(k) = (rate * rate * qdd - qd / T).transpose();
+      }
+      b.q.push_back(Q);
+      b.qd.push_back(QD);
+      b.qdd.push_back(QDD);
+      b.u.push_back(QDD);
+    }
+    at_rest.robots.clear();
+    for (size_t r = 0; r < robots_.size(); ++r)
+      at_rest.robots.push_back({robots_[r], b.q[r].row(0).transpose(), {}});
+    error = check_plan(at_rest, b);
+    if (error.empty()) {
+      publish_plan(at_rest, b);
+      return;
+    }
+  }
+  report("cannot brake within the limits (" + error + "); plan " + std::to_string(plan_id_) +
+         " stays");
+}
+
+void Replanner::status(int8_t state, const std::string& message) {
+  status(state, message, goal_id_);
+}
+
+void Replanner::status(int8_t state, const std::string& message, int64_t goal_id) {
+  Status msg{};
+  msg.utime = now_;
+  msg.plan_id = plan_id_;
+  msg.goal_id = goal_id;
+  msg.state = state;
+  msg.solve_time = last_solve_.solve_time;
+  msg.iterations = last_solve_.iterations;
+  msg.ipopt_status = last_solve_.ipopt_status;
+  msg.t_opt = last_solve_.t_opt;
+  msg.message = message;
+  sink_.publish(msg);
+  last_status_ = now_;
+}
+
+void Replanner::report(const std::string& message) {
+  status(state_, message, goal_id_);
+}
+
+}  // namespace tandem::planner
