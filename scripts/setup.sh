@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # Installs what Tandem needs on Debian 12, idempotently: the Debian packages for building and
-# running, and (with --test) a Python virtual environment in .venv with the test-only packages
-# (Pinocchio as an independent reference, example-robot-data's URDFs, LCM's Python bindings).
-# Usage: scripts/setup.sh [--test]
+# running, and a Python virtual environment in .venv: with --tools the packages of the tools in
+# tools/ (requirements-tools.txt: LCM's Python bindings, numpy, matplotlib, Pinocchio, PyYAML),
+# with --test those and the test-only ones (requirements-test.txt).
+# Usage: scripts/setup.sh [--tools | --test]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+mode=${1:-}
+if [[ $# -gt 1 || ! $mode =~ ^(|--tools|--test)$ ]]; then
+  echo "usage: scripts/setup.sh [--tools | --test]" >&2
+  exit 2
+fi
 
 packages=(build-essential cmake ninja-build pkg-config git
   libeigen3-dev liburdfdom-dev liburdfdom-tools libconsole-bridge-dev
@@ -26,14 +32,24 @@ if ((${#missing[@]})); then
     "${missing[@]}" >/dev/null
 fi
 
-if [[ ${1:-} == --test ]]; then
+if [[ -n $mode ]]; then
   venv="$root/.venv"
-  requirements="$root/scripts/requirements-test.txt"
   stamp="$venv/.requirements"
-  if [[ ! -x $venv/bin/python ]] || ! cmp -s "$requirements" "$stamp"; then
-    echo "setup: preparing $venv"
+  # The stamp holds the requirements installed: the tools' alone, or the tools' and the tests'. A
+  # test venv has all the tools need; a tools-only venv is completed when --test is asked.
+  tools=$(cat "$root/scripts/requirements-tools.txt")
+  tests=$(cat "$root/scripts/requirements-tools.txt" "$root/scripts/requirements-test.txt")
+  if [[ $mode == --test ]]; then
+    requirements="$root/scripts/requirements-test.txt" wanted=$tests
+  else
+    requirements="$root/scripts/requirements-tools.txt" wanted=$tools
+  fi
+  installed=$(cat "$stamp" 2>/dev/null || true)
+  if [[ ! -x $venv/bin/python ]] ||
+    { [[ $installed != "$wanted" ]] && [[ $mode == --test || $installed != "$tests" ]]; }; then
+    echo "setup: preparing $venv ($mode)"
     python3 -m venv "$venv"
     "$venv/bin/pip" install -q --disable-pip-version-check -r "$requirements"
-    cp "$requirements" "$stamp"
+    printf '%s' "$wanted" >"$stamp"
   fi
 fi
