@@ -18,6 +18,7 @@ add_subdirectory(description)
 add_subdirectory(planner)
 add_subdirectory(sim)
 add_subdirectory(config)
+add_subdirectory(tools)
 add_subdirectory(bench)
 
 # The code is formatted with the one .clang-format at the root.
