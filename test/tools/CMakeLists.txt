@@ -11,5 +11,14 @@ add_test(NAME tools.tandem_goal_over_udpm_in_private_namespace
 set_tests_properties(tools.tandem_goal_over_udpm_in_private_namespace PROPERTIES
                      PASS_REGULAR_EXPRESSION "2 passed, 0 failed")
 
+# test/logs: the committed logs are what the recorder writes, byte for byte, and what their
+# JSON says.
+add_test(NAME tools.record_test_logs_up_to_date
+         COMMAND ${TANDEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/record-test-logs --check)
+add_test(NAME tools.test_logs_as_listed
+         COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_test_logs.py)
+set_tests_properties(tools.test_logs_as_listed PROPERTIES
+                     PASS_REGULAR_EXPRESSION "1 passed, 0 failed")
+
 get_property(_tools_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${_tools_tests} PROPERTIES ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}")
