@@ -7,15 +7,14 @@ Usage: check_sim_tracks_plan.py TANDEM TANDEM_SIM SCENARIO.yaml (generated types
 """
 import os
 import select
-import subprocess
 import sys
-import time
 
 import lcm
 import numpy as np
 import pinocchio as pin
 import yaml
 
+import sim_and_plan
 import tandem as msgs
 
 tandem_bin, sim_bin, scenario_file = sys.argv[1:4]
@@ -32,16 +31,7 @@ states = []
 bus = lcm.LCM(url)
 bus.subscribe("TANDEM_ROBOT_STATE", lambda channel, raw: states.append(msgs.robot_state_t.decode(raw)))
 
-# The simulated clock starts with the plan and runs as fast as it can, the plan starting at its
-# time 0: the run does not depend on how fast this machine (or a sanitizer build) is.
-sim = subprocess.Popen([sim_bin, scenario_file, "--duration", "2.5", "--speed", "0",
-                        "--wait-for-plan", "--start-utime", "0"],
-                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-time.sleep(0.3)
-solve = subprocess.run([tandem_bin, "solve", scenario_file, "--publish", "TANDEM_TRAJECTORY",
-                        "--start-utime", "0"], capture_output=True, text=True)
-assert solve.returncode == 0, solve.stdout + solve.stderr
-assert "plan published on TANDEM_TRAJECTORY" in solve.stdout, solve.stdout
+sim = sim_and_plan.start(tandem_bin, sim_bin, scenario_file)
 while sim.poll() is None:
     if select.select([bus.fileno()], [], [], 0.05)[0]:
         bus.handle()

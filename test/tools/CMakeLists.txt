@@ -20,5 +20,18 @@ add_test(NAME tools.test_logs_as_listed
 set_tests_properties(tools.test_logs_as_listed PROPERTIES
                      PASS_REGULAR_EXPRESSION "1 passed, 0 failed")
 
+add_test(NAME tools.plot_log
+         COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_plot_log.py)
+set_tests_properties(tools.plot_log PROPERTIES PASS_REGULAR_EXPRESSION "1 passed, 0 failed")
+
+# lcm-logger records tandem-sim tracking what `tandem solve --publish` sends; plot-log draws it.
+add_test(NAME tools.plot_log_of_a_sim_run_over_udpm
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_plot_log_sim.py $<TARGET_FILE:tandem>
+                 $<TARGET_FILE:tandem-sim>)
+set_tests_properties(tools.plot_log_of_a_sim_run_over_udpm PROPERTIES
+                     PASS_REGULAR_EXPRESSION "1 passed, 0 failed"
+                     TIMEOUT 600)  # seconds in the ci preset; minutes under the sanitizers
+
 get_property(_tools_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${_tools_tests} PROPERTIES ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}")
