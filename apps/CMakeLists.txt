@@ -6,6 +6,7 @@ add_executable(tandem
   tandem/demo_command.cpp
   tandem/solve_command.cpp
   tandem/bench_command.cpp)
-target_link_libraries(tandem PRIVATE tandem::planner tandem::description tandem::dynamics
+target_link_libraries(tandem PRIVATE tandem::sim tandem::planner tandem::description tandem::dynamics
                                      tandem::messaging PkgConfig::LCM tandem::warnings)
-target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                                          TANDEM_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")

@@ -1,61 +1,95 @@
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
-#include "tandem/description/robot.hpp"
-#include "tandem/dynamics/kinematics.hpp"
-#include "tandem/planner/ocp.hpp"
+#include "tandem/planner/scenario.hpp"
+#include "tandem/sim/closed_loop.hpp"
 
 namespace tandem::cli {
 namespace {
 
-// Robot A from its home pose to a TCP pose 0.3 m ahead, 0.2 m to the right, 0.1 m lower and
-// turned by 0.3 rad about the vertical: the INT model, trapezoidal collocation, J2.
-void solve_reach(const std::string& config) {
-  const auto robot = description::load_robot_description(config + "/robots/robot_a.yaml");
-  const auto& model = *robot.model;
-  dynamics::Workspace ws(model);
-  dynamics::forward_kinematics(model, ws, *robot.home);
-  const int tcp = robot.tcp_frames[0];
-  dynamics::SE3 goal = dynamics::frame_placement(model, ws, tcp);
-  goal.p += Eigen::Vector3d(0.3, -0.2, -0.1);
-  goal.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.R;
-  planner::OcpSettings settings;
-  const planner::OcpSolution s =
-      planner::solve_ocp({{{&robot, *robot.home, {{tcp, goal}}}}, {}}, settings);
-  std::printf("robot_a reach (INT, trapezoidal, N = %d, J2): ", settings.intervals);
-  if (s.status != planner::OcpStatus::kSolved) {
-    std::printf("not solved: %s\n", s.message.c_str());
-    return;
-  }
-  dynamics::forward_kinematics(model, ws, s.q[0].row(settings.intervals).transpose());
-  const double error = (dynamics::frame_placement(model, ws, tcp).p - goal.p).norm();
-  std::printf(
-      "t_opt %.4f s, %d Ipopt iterations, solve %.1f ms, final TCP position error %.2e m, "
-      "%d collision constraints after %d screening round(s)\n",
-      s.t_opt, s.iterations, 1e3 * s.solve_time, error, s.collision_rows, s.screening_rounds);
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::min<double>(static_cast<double>(v.size() - 1),
+                                                std::floor(p * static_cast<double>(v.size()))))];
 }
+
+const char* kUsage =
+    "usage: tandem demo [--scenario FILE.yaml] [--out DIR] [--no-plots]\n"
+    "  the planner daemon and the mock robots in one process over memq://, driving the\n"
+    "  scenario (default: the cooperative panel) to its goal; writes DIR/demo.lcm and plots\n";
 
 }  // namespace
 
-// The demo shows what is built so far: both robots loaded from their URDF and YAML and printed,
-// then a time-optimal reach of robot A.
+// The README's main command: the real-time loop on the cooperative panel scenario.
 int demo_command(const Args& args) {
-  std::string config = TANDEM_CONFIG_DIR;
+  std::string scenario_file = std::string(TANDEM_CONFIG_DIR) + "/scenarios/cooperative_panel.yaml";
+  std::string out = "demo-output";
+  bool plots = true;
   for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--config" && i + 1 < args.size()) {
-      config = args[++i];
-    } else {
-      std::cerr << "usage: tandem demo [--config DIR]\n";
+    if (args[i] == "--scenario" && i + 1 < args.size())
+      scenario_file = args[++i];
+    else if (args[i] == "--out" && i + 1 < args.size())
+      out = args[++i];
+    else if (args[i] == "--no-plots")
+      plots = false;
+    else {
+      std::cerr << kUsage;
       return 2;
     }
   }
-  for (const char* robot : {"robot_a", "robot_b"}) {
-    print_model_file(config + "/robots/" + robot + ".yaml");
-    std::printf("\n");
+  const planner::Scenario scenario = planner::load_scenario(scenario_file);
+  std::filesystem::create_directories(out);
+  sim::ClosedLoopOptions options;
+  options.planner.ocp = scenario.settings;
+  options.planner.ocp.limit_scale = 0.95;
+  // Re-solves every 0.1 s, each within the period: the cooperative NLP's iterations take about
+  // 30 ms here (release, one thread), so a 50 ms period would leave room for one.
+  options.planner.period = 0.1;
+  options.planner.deadline_fraction = 1.0;
+  options.log_file = out + "/demo.lcm";
+  std::printf(
+      "tandem demo: %s — planner daemon and mock robots over memq://, lockstep on the "
+      "simulated clock\n",
+      scenario.name.c_str());
+  std::fflush(stdout);
+  const sim::ClosedLoopResult r = sim::run_closed_loop(scenario, options);
+  std::printf("  outcome: %s\n", r.outcome.c_str());
+  if (r.reached) std::printf("  time to goal: %.3f s (simulated)\n", r.time_to_goal);
+  std::printf("  plans published: %d (1 cold solve %.0f ms, first plan %.0f ms after the goal)\n",
+              r.plans, r.cold_times.empty() ? 0.0 : 1e3 * r.cold_times.front(),
+              1e3 * r.first_plan_wall);
+  std::printf(
+      "  re-solves: %zu, median %.1f ms, worst %.1f ms (wall); iterations median %.0f\n",
+      r.resolve_times.size(), 1e3 * percentile(r.resolve_times, 0.5),
+      1e3 * percentile(r.resolve_times, 1.0),
+      percentile(std::vector<double>(r.resolve_iterations.begin(), r.resolve_iterations.end()),
+                 0.5));
+  const planner::Verification& v = r.executed;
+  std::printf("  final pose error: %.2e m, %.2e rad\n", v.terminal_position_error,
+              v.terminal_orientation_error);
+  std::printf(
+      "  executed motion: worst collision distance %.4f m (%s), limits exceeded by at "
+      "most %.2e (%s)\n",
+      v.min_collision_distance, v.collision_where.c_str(), std::max(0.0, v.max_bound_violation),
+      v.bound_where.c_str());
+  std::printf("  cooperative error: %.2e m, %.2e rad\n", v.max_grasp_position_error,
+              v.max_grasp_orientation_error);
+  std::printf("  largest message: %d bytes; log: %s\n", r.largest_message,
+              options.log_file.c_str());
+  for (const auto& e : r.robot_errors) std::printf("  robots refused: %s\n", e.c_str());
+  if (plots) {
+    const std::string command = "python3 " + std::string(TANDEM_TOOLS_DIR) + "/plot-log '" +
+                                options.log_file + "' --out '" + out + "'";
+    if (std::system(command.c_str()) != 0)
+      std::printf("  plots: `%s` failed (scripts/setup.sh --tools installs what it needs)\n",
+                  command.c_str());
   }
-  solve_reach(config);
-  return 0;
+  return r.reached ? 0 : 1;
 }
 
 }  // namespace tandem::cli

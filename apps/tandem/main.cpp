@@ -10,8 +10,9 @@ namespace {
 constexpr const char* kUsage = R"(usage: tandem COMMAND [ARGS]
 
 commands:
-  demo [--config DIR]        load both robots of config/robots, print their models, and solve
-                             a time-optimal reach of robot A
+  demo [--scenario FILE] [--out DIR] [--no-plots]
+                             the planner daemon and the mock robots over memq:// drive the
+                             cooperative panel scenario to its goal: summary, LCM log, plots
   solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL]
                              solve a scenario's OCP, print t_opt, iterations, solve time and the
                              verification at 10x the grid; --csv writes the trajectory, --json

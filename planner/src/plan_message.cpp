@@ -98,4 +98,46 @@ std::string plan_from_message(const tandem::robot_trajectory_t& msg, const dynam
   return "";
 }
 
+tandem::goal_t goal_message(const OcpProblem& problem, int64_t goal_id, int64_t utime) {
+  tandem::goal_t msg{};
+  msg.utime = utime;
+  msg.goal_id = goal_id;
+  msg.command = tandem::goal_t::GOAL;
+  for (const OcpRobot& r : problem.robots) {
+    if (r.targets.empty()) continue;
+    tandem::robot_goal_t g{};
+    g.robot_id = r.robot->name;
+    for (const FrameTarget& t : r.targets) {
+      if (t.waypoint >= g.num_waypoints) {
+        g.waypoints.resize(static_cast<size_t>(t.waypoint + 1));
+        g.num_waypoints = t.waypoint + 1;
+      }
+      tandem::pose_t pose{};
+      pose.frame = r.robot->model->frame(t.frame).name;
+      for (int i = 0; i < 3; ++i) pose.position[i] = t.pose.p[i];
+      const Eigen::Quaterniond q(t.pose.R);
+      const double o[4] = {q.w(), q.x(), q.y(), q.z()};
+      for (int i = 0; i < 4; ++i) pose.orientation[i] = t.orientation ? o[i] : 0.0;
+      auto& w = g.waypoints[static_cast<size_t>(t.waypoint)];
+      w.poses.push_back(pose);
+      w.num_poses = static_cast<int32_t>(w.poses.size());
+    }
+    msg.robots.push_back(g);
+  }
+  msg.num_robots = static_cast<int32_t>(msg.robots.size());
+  for (const Grasp& grasp : problem.grasps) {
+    tandem::grasp_t g{};
+    for (const GraspHolder& h : grasp.holders) {
+      const auto& robot = *problem.robots[static_cast<size_t>(h.robot)].robot;
+      g.robot_ids.push_back(robot.name);
+      g.tcp_frames.push_back(robot.model->frame(h.frame).name);
+    }
+    g.num_holders = static_cast<int32_t>(g.robot_ids.size());
+    g.mass = grasp.mass;
+    msg.grasps.push_back(g);
+  }
+  msg.num_grasps = static_cast<int32_t>(msg.grasps.size());
+  return msg;
+}
+
 }  // namespace tandem::planner

@@ -30,8 +30,8 @@ std::string load_pose(const tandem::pose_t& pose, const description::RobotDescri
   const Eigen::Vector3d p(pose.position[0], pose.position[1], pose.position[2]);
   const Eigen::Quaterniond q(pose.orientation[0], pose.orientation[1], pose.orientation[2],
                              pose.orientation[3]);
-  if (!p.allFinite() || !q.coeffs().allFinite())
-    return "pose of frame '" + pose.frame + "' is not finite";
+  if (!p.allFinite()) return "position of frame '" + pose.frame + "' is not finite";
+  if (!q.coeffs().allFinite()) return "orientation of frame '" + pose.frame + "' is not finite";
   target.pose.p = p;
   target.orientation = q.norm() != 0.0;  // pose_t: the zero quaternion prescribes no orientation
   if (!target.orientation) return "";
@@ -81,8 +81,6 @@ std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& rob
   if (robot == robots_.size()) return "state of unknown robot '" + msg.robot_id + "'";
   const std::string who = "state of robot '" + msg.robot_id + "': ";
   const auto& model = *robots_[robot]->model;
-  if (msg.num_joints != model.nv())
-    return who + std::to_string(msg.num_joints) + " joints, expected " + std::to_string(model.nv());
   m.q.resize(model.nv());
   m.qd.resize(model.nv());
   std::vector<bool> seen(static_cast<size_t>(model.nv()), false);
@@ -106,6 +104,8 @@ std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& rob
     m.q[j] = std::clamp(q, joint.lower, joint.upper);
     m.qd[j] = std::clamp(qd, -joint.velocity_limit, joint.velocity_limit);
   }
+  for (int j = 0; j < model.nv(); ++j)
+    if (!seen[static_cast<size_t>(j)]) return who + "joint '" + model.joint(j).name + "' missing";
   const Measured& last = states_[robot];
   if (last.valid && msg.utime < last.utime)
     return who + "stale: utime " + std::to_string(msg.utime) + " is before the last state's " +
@@ -145,7 +145,7 @@ std::string Replanner::check_goal(const tandem::goal_t& msg, Goal& goal) const {
     if (r == robots_.size()) return "unknown robot '" + g.robot_id + "'";
     if (named[r]) return "robot '" + g.robot_id + "' named twice";
     named[r] = true;
-    if (g.num_waypoints < 1) return "robot '" + g.robot_id + "' has no waypoint";
+    if (g.num_waypoints == 0) continue;  // it follows a grasp, or stays where it is
     if (phases != 0 && g.num_waypoints != phases)
       return "robot '" + g.robot_id + "' has " + std::to_string(g.num_waypoints) +
              " waypoints, another robot " + std::to_string(phases);

@@ -167,7 +167,7 @@ wanted_goals = {
     "unknown robot": lambda e, g: g.robots and g.robots[0].robot_id not in MODELS,
     "unknown frame": lambda e, g: g.robots and pose_of(g).frame != target.frame,
     "NaN pose": lambda e, g: g.robots and any(math.isnan(v) for v in pose_of(g).position),
-    "10 m away": lambda e, g: g.robots and abs(np.linalg.norm(
+    "10 m up": lambda e, g: g.robots and abs(np.linalg.norm(
         np.subtract(pose_of(g).position, target.position)) - 10.0) < 1e-9,
     "cancel of an unknown goal": lambda e, g: g.command == tandem.goal_t.CANCEL and
     g.goal_id not in goal_ids,

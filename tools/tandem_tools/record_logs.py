@@ -248,8 +248,9 @@ def malformed():
     stop = cancel(99, at(1.6) + BETWEEN)
     log.message(stop.utime, GOAL, stop, "CANCEL of goal 99, which was never sent",
                 "refuse it with a status naming it; goal 1 stays", status_names=["99"])
-    far = [target.position[0] + 10.0, *target.position[1:]]
-    bad_goal(1.8, 5, f"with its target 10 m away, at ({', '.join(f'{v:g}' for v in far)})",
+    # 10 m up: the platform drives anywhere, but no lift reaches the ceiling.
+    far = [*target.position[:2], target.position[2] + 10.0]
+    bad_goal(1.8, 5, f"with its target 10 m up, at ({', '.join(f'{v:g}' for v in far)})",
              ["reach"], position=far)
     return log
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "tandem/planner/ocp.hpp"
+#include "tandem/goal_t.hpp"
 #include "tandem/trajectory_t.hpp"
 
 namespace tandem::planner {
@@ -14,6 +15,10 @@ namespace tandem::planner {
 tandem::trajectory_t trajectory_message(const OcpProblem& problem, const OcpSolution& plan,
                                         int64_t plan_id, int64_t goal_id, int64_t state_utime,
                                         int64_t start_utime);
+
+/// The targets and grasps of `problem` as a goal for the planner daemon (the grasps' form is not
+/// on the wire: the daemon holds workpieces rigidly).
+tandem::goal_t goal_message(const OcpProblem& problem, int64_t goal_id, int64_t utime);
 
 /// One robot's entry as a plan for `model` (joints matched by name): empty, or why not (joint
 /// count, unknown or repeated joints, ragged arrays).

@@ -1,0 +1,51 @@
+#pragma once
+// The planner daemon and the mock robots of a scenario in one process, on one memq:// LCM, in
+// lockstep on the simulated clock: the robots step, the daemon handles what they published and
+// answers, the robots take the answer at their next step. A run is deterministic but for the
+// wall-clock deadlines of the solves; it is what `tandem demo`, its benchmark and tests drive.
+#include <string>
+#include <vector>
+
+#include "tandem/planner/replanner.hpp"
+#include "tandem/planner/scenario.hpp"
+#include "tandem/planner/verification.hpp"
+#include "tandem/sim/mock_robots.hpp"
+
+namespace tandem::sim {
+
+struct ClosedLoopOptions {
+  MockRobotsSettings robots = [] {
+    MockRobotsSettings s;
+    s.start_utime = 1'000'000;
+    return s;
+  }();
+  planner::ReplannerSettings planner;
+  double goal_time = 0.1;  ///< s of simulated time at which the scenario's goal is sent
+  double timeout = 30.0;   ///< s of simulated time
+  std::string log_file;    ///< every message, as an LCM log (timestamps: simulated utime)
+  /// A disturbance: at impulse_time (< 0: none) robot impulse_robot's velocities get impulse.
+  double impulse_time = -1.0;
+  size_t impulse_robot = 0;
+  Eigen::VectorXd impulse;
+};
+
+struct ClosedLoopResult {
+  bool reached = false;
+  std::string outcome;           ///< the last status message with a text
+  double time_to_goal = 0.0;     ///< s of simulated time from the goal to REACHED
+  int plans = 0;                 ///< trajectories published
+  int largest_message = 0;       ///< bytes, of everything the daemon published
+  double first_plan_wall = 0.0;  ///< s of wall time from sending the goal to the first plan
+  std::vector<double> cold_times, resolve_times;  ///< s, wall time of each solve
+  std::vector<int> resolve_iterations;
+  std::vector<std::string> statuses;      ///< every status message with a text, in order
+  std::vector<std::string> robot_errors;  ///< what the mock robots refused
+  /// The executed motion (states every 10 ms) verified against the scenario's problem: limits,
+  /// collisions and grasps of what the robots did, and the final pose errors.
+  planner::Verification executed;
+};
+
+ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
+                                 const ClosedLoopOptions& options);
+
+}  // namespace tandem::sim

@@ -1,0 +1,154 @@
+#include "tandem/sim/closed_loop.hpp"
+
+#include <chrono>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+
+#include "tandem/dynamics/error.hpp"
+#include "tandem/messaging/checked.hpp"
+#include "tandem/planner/daemon.hpp"
+#include "tandem/planner/plan_message.hpp"
+
+namespace tandem::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Everything on the bus into a log file, stamped with the simulated clock.
+struct Recorder {
+  lcm::LogFile* log = nullptr;
+  const MockRobots* robots = nullptr;
+  int64_t start_utime = 0;
+  int64_t events = 0;
+  static void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                         Recorder* self) {
+    if (!self->log) return;
+    lcm::LogEvent e{};
+    e.eventnum = self->events++;
+    e.timestamp = self->start_utime + static_cast<int64_t>(self->robots->time() * 1e6);
+    e.channel = channel;
+    e.datalen = static_cast<int32_t>(rbuf->data_size);
+    e.data = rbuf->data;
+    self->log->writeEvent(&e);
+  }
+};
+
+}  // namespace
+
+ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
+                                 const ClosedLoopOptions& options) {
+  ClosedLoopResult result;
+  lcm::LCM lcm("memq://");
+  if (!lcm.good()) throw Error("closed loop: cannot open memq://");
+  std::unique_ptr<lcm::LogFile> log;
+  if (!options.log_file.empty()) {
+    log = std::make_unique<lcm::LogFile>(options.log_file, "w");
+    if (!log->good()) throw Error("closed loop: cannot write " + options.log_file);
+  }
+  MockRobots robots(lcm, scenario, options.robots);
+  Recorder recorder{log.get(), &robots, options.robots.start_utime};
+  lcm.subscribeFunction(".*", &Recorder::on_message, &recorder);
+
+  std::vector<const description::RobotDescription*> descriptions;
+  for (const auto& r : scenario.problem.robots) descriptions.push_back(r.robot);
+  planner::PlannerDaemon daemon(lcm, descriptions, options.planner);
+  Clock::time_point goal_sent{};
+  messaging::CheckedSubscriber<tandem::trajectory_t> plans(
+      lcm, planner::PlannerChannels{}.trajectory,
+      [&](const tandem::trajectory_t& msg, const std::string&) {
+        if (result.plans++ == 0)
+          result.first_plan_wall = std::chrono::duration<double>(Clock::now() - goal_sent).count();
+        result.largest_message = std::max(
+            result.largest_message, static_cast<int>(messaging::encode_to_vector(msg).size()));
+      },
+      [](const std::string&, const std::string&) {});
+  messaging::CheckedSubscriber<tandem::planner_status_t> statuses(
+      lcm, planner::PlannerChannels{}.status,
+      [&](const tandem::planner_status_t& msg, const std::string&) {
+        if (!msg.message.empty()) {
+          result.statuses.push_back(msg.message);
+          result.outcome = msg.message;
+        }
+        if (msg.state == tandem::planner_status_t::REACHED && msg.goal_id == 1) {
+          result.reached = true;
+          result.time_to_goal = robots.time() - options.goal_time;
+        }
+      },
+      [](const std::string&, const std::string&) {});
+
+  // The executed motion, sampled every 10 ms.
+  const double sample = 0.01;
+  std::vector<std::vector<Eigen::VectorXd>> q(robots.size()), qd(robots.size());
+  bool sent = false, done = false;
+  double stop_at = options.timeout;
+  while (robots.time() < stop_at) {
+    if (!sent && robots.time() >= options.goal_time) {
+      const tandem::goal_t goal = planner::goal_message(
+          scenario.problem, 1,
+          options.robots.start_utime + static_cast<int64_t>(robots.time() * 1e6));
+      const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(goal);
+      goal_sent = Clock::now();
+      lcm.publish(planner::PlannerChannels{}.goal, bytes.data(),
+                  static_cast<unsigned>(bytes.size()));
+      sent = true;
+    }
+    if (options.impulse_time >= 0.0 && std::abs(robots.time() - options.impulse_time) < 0.5e-3)
+      robots.add_velocity(options.impulse_robot, options.impulse);
+    if (!robots.step()) break;
+    daemon.spin_once(0);
+    const double t = robots.time();
+    if (std::abs(t / sample - std::round(t / sample)) < 1e-6)
+      for (size_t r = 0; r < robots.size(); ++r) {
+        q[r].push_back(robots.robot(r).q());
+        qd[r].push_back(robots.robot(r).qd());
+      }
+    const auto state = daemon.replanner().state();
+    // A little longer after the outcome, to see the robots come to rest.
+    if (sent && !done && (result.reached || state == tandem::planner_status_t::FAILED)) {
+      done = true;
+      stop_at = std::min(stop_at, t + 0.2);
+    }
+  }
+  robots.take_messages();
+  result.robot_errors = robots.errors();
+  result.cold_times = daemon.replanner().cold_times();
+  result.resolve_times = daemon.replanner().resolve_times();
+  result.resolve_iterations = daemon.replanner().resolve_iterations();
+
+  planner::OcpSolution executed;
+  const auto n = static_cast<Eigen::Index>(q.front().size());
+  executed.times = Eigen::VectorXd::LinSpaced(n, sample, sample * static_cast<double>(n));
+  executed.times.array() -= sample;
+  executed.t_opt = executed.times[n - 1];
+  executed.phase_durations = Eigen::VectorXd::Constant(1, executed.t_opt);
+  for (size_t r = 0; r < robots.size(); ++r) {
+    const auto nv = q[r].front().size();
+    Eigen::MatrixXd Q(n, nv), QD(n, nv), QDD = Eigen::MatrixXd::Zero(n, nv);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      Q.row(k) = q[r][static_cast<size_t>(k)].transpose();
+      QD.row(k) = qd[r][static_cast<size_t>(k)].transpose();
+      if (k > 0) QDD.row(k - 1) = (QD.row(k) - QD.row(k - 1)) / sample;
+    }
+    executed.q.push_back(Q);
+    executed.qd.push_back(QD);
+    executed.qdd.push_back(QDD);
+    executed.u.push_back(QDD);
+  }
+  planner::OcpProblem problem = scenario.problem;
+  // The last waypoint's targets only: the executed motion has one phase.
+  for (auto& r : problem.robots) {
+    int last = 0;
+    for (const auto& t : r.targets) last = std::max(last, t.waypoint);
+    std::vector<planner::FrameTarget> end;
+    for (auto t : r.targets)
+      if (t.waypoint == last) {
+        t.waypoint = 0;
+        end.push_back(t);
+      }
+    r.targets = end;
+  }
+  result.executed = planner::verify(problem, executed, 1);
+  return result;
+}
+
+}  // namespace tandem::sim
