@@ -1,4 +1,7 @@
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <random>
 #include <string>
@@ -10,6 +13,7 @@
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
+#include "tandem/sim/closed_loop.hpp"
 
 namespace tandem::cli {
 namespace {
@@ -134,12 +138,57 @@ int table1(const std::string& config, bool shooting) {
   return 0;
 }
 
+// The real-time loop's figures: the daemon and the mock robots in lockstep over memq:// (the
+// closed loop of tandem demo), the daemon at its default settings (50 ms period, re-solves
+// within 80 % of it), robot A alone and the cooperative panel; `goals` > 1 is the soak run.
+int replan(const std::string& config, int goals) {
+  std::printf("Real-time loop: daemon + mock robots over memq://, period 50 ms, deadline 40 ms\n");
+  std::printf("%-24s %6s %9s %9s %9s %9s %9s %8s %8s %7s\n", "scenario", "goals", "cold",
+              "1st plan", "re-solves", "median", "p99", "worst", "it med", "RSS");
+  for (const char* name : {"robot_a_point_to_point", "cooperative_panel"}) {
+    const planner::Scenario scenario =
+        planner::load_scenario(config + "/scenarios/" + name + ".yaml");
+    sim::ClosedLoopOptions options;
+    options.planner.ocp = scenario.settings;
+    options.planner.ocp.limit_scale = 0.95;
+    options.goals = goals;
+    options.timeout = 10.0 * goals;
+    const sim::ClosedLoopResult r = sim::run_closed_loop(scenario, options);
+    std::vector<double> iterations(r.resolve_iterations.begin(), r.resolve_iterations.end());
+    std::printf(
+        "%-24s %3d/%-2d %7.1f ms %7.1f ms %9zu %6.1f ms %6.1f ms %5.1f ms %8.0f %5ld MB\n", name,
+        r.goals_reached, goals, 1e3 * sim::percentile(r.cold_times, 0.5), 1e3 * r.first_plan_wall,
+        r.resolve_times.size(), 1e3 * sim::percentile(r.resolve_times, 0.5),
+        1e3 * sim::percentile(r.resolve_times, 0.99), 1e3 * sim::percentile(r.resolve_times, 1.0),
+        sim::percentile(iterations, 0.5), r.rss_kb.empty() ? 0L : r.rss_kb.back() / 1024);
+    if (goals > 1 && !r.rss_kb.empty())
+      std::printf(
+          "  soak: %.0f s wall, RSS after goal 1 %ld kB, after goal %d %ld kB; %lld "
+          "heartbeats\n",
+          r.wall_time, r.rss_kb.front(), r.goals_reached, r.rss_kb.back(),
+          static_cast<long long>(r.heartbeats));
+    if (!r.reached) std::printf("  not reached: %s\n", r.outcome.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int bench_command(const Args& args) {
+  const char* usage = "usage: tandem bench table1 [--shooting] | tandem bench replan [--goals N]\n";
+  if (!args.empty() && args[0] == "replan") {
+    int goals = 1;
+    if (args.size() == 3 && args[1] == "--goals")
+      goals = std::max(1, std::atoi(args[2].c_str()));
+    else if (args.size() != 1) {
+      std::cerr << usage;
+      return 2;
+    }
+    return replan(TANDEM_CONFIG_DIR, goals);
+  }
   const bool shooting = args.size() == 2 && args[1] == "--shooting";
   if (args.empty() || args[0] != "table1" || (args.size() == 2 && !shooting) || args.size() > 2) {
-    std::cerr << "usage: tandem bench table1 [--shooting]\n";
+    std::cerr << usage;
     return 2;
   }
   return table1(TANDEM_CONFIG_DIR, shooting);

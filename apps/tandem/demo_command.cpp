@@ -11,13 +11,6 @@
 namespace tandem::cli {
 namespace {
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(static_cast<double>(v.size() - 1),
-                                                std::floor(p * static_cast<double>(v.size()))))];
-}
-
 const char* kUsage =
     "usage: tandem demo [--scenario FILE.yaml] [--out DIR] [--no-plots]\n"
     "  the planner daemon and the mock robots in one process over memq://, driving the\n"
@@ -65,10 +58,10 @@ int demo_command(const Args& args) {
               1e3 * r.first_plan_wall);
   std::printf(
       "  re-solves: %zu, median %.1f ms, worst %.1f ms (wall); iterations median %.0f\n",
-      r.resolve_times.size(), 1e3 * percentile(r.resolve_times, 0.5),
-      1e3 * percentile(r.resolve_times, 1.0),
-      percentile(std::vector<double>(r.resolve_iterations.begin(), r.resolve_iterations.end()),
-                 0.5));
+      r.resolve_times.size(), 1e3 * sim::percentile(r.resolve_times, 0.5),
+      1e3 * sim::percentile(r.resolve_times, 1.0),
+      sim::percentile(std::vector<double>(r.resolve_iterations.begin(), r.resolve_iterations.end()),
+                      0.5));
   const planner::Verification& v = r.executed;
   std::printf("  final pose error: %.2e m, %.2e rad\n", v.terminal_position_error,
               v.terminal_orientation_error);

@@ -5,7 +5,7 @@ replan:
   period: 0.05             # s of robot time between re-solves
   deadline_fraction: 0.8   # of the period, wall time, per re-solve
   cold_time_limit: 5.0     # s, the solve of a new goal
-  min_horizon: 0.1         # s: the last 0.1 s of a phase run out without re-solving
+  min_horizon: 0.25        # s: the last 0.25 s of a phase run out without re-solving
 ocp:
   intervals: 40
   cost: time_and_effort

@@ -1,6 +1,8 @@
 #include "tandem/planner/daemon.hpp"
 
 #include <filesystem>
+#include <mutex>
+#include <thread>
 
 #include "tandem/description/yaml.hpp"
 #include "tandem/dynamics/error.hpp"
@@ -92,6 +94,8 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
 template <typename T>
 void PlannerDaemon::send(const std::string& channel, const T& msg) {
   const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(msg);
+  // Not every LCM provider serialises concurrent publishes (lcm-proj/lcm#614).
+  const std::lock_guard<std::mutex> lock(publish_mutex_);
   lcm_.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
 }
 
@@ -104,13 +108,7 @@ void PlannerDaemon::publish(const tandem::planner_status_t& status) {
   send(channels_.status, status);
 }
 
-void PlannerDaemon::spin_once(int timeout_ms) {
-  if (lcm_.handleTimeout(timeout_ms) > 0)
-    while (lcm_.handleTimeout(0) > 0) {
-    }
-  const auto now = std::chrono::steady_clock::now();
-  if (now < next_heartbeat_) return;
-  next_heartbeat_ = now + std::chrono::seconds(1);
+void PlannerDaemon::heartbeat() {
   tandem::heartbeat_t hb{};
   hb.utime = std::chrono::duration_cast<std::chrono::microseconds>(
                  std::chrono::system_clock::now().time_since_epoch())
@@ -120,8 +118,32 @@ void PlannerDaemon::spin_once(int timeout_ms) {
   send(channels_.heartbeat, hb);
 }
 
+void PlannerDaemon::spin_once(int timeout_ms) {
+  if (lcm_.handleTimeout(timeout_ms) > 0)
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+  const auto now = std::chrono::steady_clock::now();
+  if (heartbeat_thread_ || now < next_heartbeat_) return;
+  next_heartbeat_ = now + std::chrono::seconds(1);
+  heartbeat();
+}
+
 void PlannerDaemon::run(const std::atomic<bool>& stop) {
+  heartbeat_thread_ = true;
+  // The replanner stays on this thread; publishes are serialised by send().
+  std::thread beat([&] {
+    auto next = std::chrono::steady_clock::now();
+    while (!stop.load()) {
+      if (std::chrono::steady_clock::now() >= next) {
+        heartbeat();
+        next += std::chrono::seconds(1);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   while (!stop.load()) spin_once(50);
+  beat.join();
+  heartbeat_thread_ = false;
 }
 
 }  // namespace tandem::planner

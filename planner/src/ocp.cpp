@@ -45,16 +45,24 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
   /// tracked[r]: robot r's knot positions when it holds a workpiece (else empty), for the guess.
+  /// The first phase has first_intervals intervals (a re-solve's, what remains of it), the
+  /// others settings.intervals.
   IntTrapezoidalNlp(const OcpProblem& problem, const OcpSettings& settings,
                     const std::vector<std::vector<Eigen::VectorXd>>& q_goal,
-                    std::vector<Eigen::MatrixXd> tracked)
+                    std::vector<Eigen::MatrixXd> tracked, int first_intervals)
       : robots_(problem.robots),
         settings_(settings),
         q_goal_(q_goal),
         tracked_(std::move(tracked)),
-        N_(settings.intervals),
         P_(static_cast<int>(q_goal.front().size())),
-        K_(P_ * N_) {
+        K_(first_intervals + (P_ - 1) * settings.intervals) {
+    phase_knot_.push_back(0);
+    for (int p = 0; p < P_; ++p)
+      phase_knot_.push_back(phase_knot_.back() + (p == 0 ? first_intervals : settings.intervals));
+    for (int p = 0; p < P_; ++p)
+      for (int k = phase_knot_[static_cast<size_t>(p)]; k < phase_knot_[static_cast<size_t>(p) + 1];
+           ++k)
+        interval_phase_.push_back(p);
     for (const auto& r : robots_) {
       offset_.push_back(nt_);
       nt_ += r.robot->model->nv();
@@ -80,11 +88,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           fd_jacobian_.push_back(Eigen::MatrixXd::Zero(nv, 3 * nv));
         }
     }
-    defect_rows_ = K_ * 2 * nt_ + P_ * (N_ - 1);
+    defect_rows_ = K_ * 2 * nt_ + K_ - P_;
     for (size_t r = 0; r < robots_.size(); ++r)
       for (const auto& t : robots_[r].targets) {
-        targets_.push_back({static_cast<int>(r), &t, (t.waypoint + 1) * N_,
-                            defect_rows_ + pose_rows_, t.orientation ? 7 : 3});
+        targets_.push_back({static_cast<int>(r), &t, pk(t.waypoint + 1), defect_rows_ + pose_rows_,
+                            t.orientation ? 7 : 3});
         pose_rows_ += targets_.back().size;
       }
     errors_.resize(targets_.size());
@@ -186,6 +194,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
   const std::vector<CollisionRow>& active() const { return active_; }
+  int first_intervals() const { return phase_knot_[1]; }
   /// Robot r's configuration at each waypoint, from inverse kinematics.
   const std::vector<std::vector<Eigen::VectorXd>>& q_goal() const { return q_goal_; }
   /// Puts the problem's starts into knot 0 of x_start.
@@ -224,6 +233,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   /// sit. Plain data, so that it outlives the NLP it came from.
   struct Snapshot {
     int K = 0, grasp_row0 = 0, collision_row0 = 0;
+    std::vector<int> phase_knot;
     struct TargetRows {
       int robot, waypoint, frame, row;
     };
@@ -236,6 +246,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   Snapshot snapshot() const {
     Snapshot s;
     s.K = K_;
+    s.phase_knot = phase_knot_;
     s.grasp_row0 = grasp_row0_;
     s.collision_row0 = collision_row0_;
     for (const Target& t : targets_)
@@ -255,11 +266,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   /// or interval. Returns the collision rows so carried over; the caller activates them.
   std::vector<CollisionRow> shift_from(const Snapshot& s, double elapsed, int dropped) {
     const Eigen::VectorXd& T = s.trajectory.times;
+    const std::vector<int>& opk = s.phase_knot;
     auto old_time = [&](int k) {
-      const int p = std::min(k / N_, P_ - 1);
-      const int op = p + dropped;
-      const double begin = p == 0 ? elapsed : T[op * N_];
-      return begin + (T[(op + 1) * N_] - begin) * (k - p * N_) / N_;
+      const int p = k == K_ ? P_ - 1 : interval_phase_[static_cast<size_t>(k)];
+      const size_t op = static_cast<size_t>(p + dropped);
+      const double begin = p == 0 ? elapsed : T[opk[op]];
+      return begin + (T[opk[op + 1]] - begin) * (k - pk(p)) / intervals(p);
     };
     auto interval = [&](double t) {
       const auto i = std::upper_bound(T.data(), T.data() + T.size(), t) - T.data() - 1;
@@ -306,10 +318,18 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         lambda_start_[static_cast<size_t>(k * 2 * nt_ + row)] =
             s.lambda[static_cast<size_t>(i * 2 * nt_ + row)];
     }
-    for (int p = 0; p < P_; ++p)
-      for (int i = 0; i + 1 < N_; ++i)
-        lambda_start_[static_cast<size_t>(K_ * 2 * nt_ + p * (N_ - 1) + i)] =
-            s.lambda[static_cast<size_t>(s.K * 2 * nt_ + (p + dropped) * (N_ - 1) + i)];
+    // The rows keeping a phase's intervals equal: the first phase's are its last ones. Their
+    // multipliers telescope along the phase (the stationarity of h_k is
+    // df/dh_k + lambda_k - lambda_(k-1) = 0): cut after j intervals, the chain restarts at 0.
+    for (int p = 0; p < P_; ++p) {
+      const size_t op = static_cast<size_t>(p + dropped);
+      const int j = opk[op + 1] - opk[op] - intervals(p);
+      const int row0 = s.K * 2 * nt_ + opk[op] - static_cast<int>(op);
+      const double cut = j > 0 ? s.lambda[static_cast<size_t>(row0 + j - 1)] : 0.0;
+      for (int i = 0; i + 1 < intervals(p); ++i)
+        lambda_start_[static_cast<size_t>(duration_row(p, i))] =
+            s.lambda[static_cast<size_t>(row0 + i + j)] - cut;
+    }
     for (const Target& t : targets_)
       for (const auto& o : s.targets)
         if (o.robot == t.robot && o.frame == t.target->frame &&
@@ -332,7 +352,52 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       }
     }
     warm_rows_ = rows;
+    start_u_.assign(x_start.begin() + 2 * nt_, x_start.begin() + 3 * nt_);
+    for (size_t r = 0; r < robots_.size(); ++r)
+      for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
+        const double limit = settings_.limit_scale * robots_[r].robot->acceleration_limits[j];
+        Number& u = start_u_[static_cast<size_t>(offset_[r] + j)];
+        if (!fd() || split_[r].is_platform(j)) u = std::clamp(u, -limit, limit);
+      }
     return rows;
+  }
+
+  /// After shift_from and with the rows active: prices the first phase's time so that the
+  /// shifted solution is stationary in its durations. The accepted plan's intervals were kept
+  /// equal with those already run; cut off from them, its rest would want other durations (by
+  /// the multiplier of the cut linking row), and Ipopt would spend iterations moving the whole
+  /// plan. With the price, a re-solve from a state on the plan returns the plan, as the whole
+  /// problem with its past fixed would; the linking rows' multipliers follow from the
+  /// stationarity of each duration.
+  void price_first_phase() {
+    time_price_ = 0.0;
+    std::vector<Number> grad(static_cast<size_t>(n_)), values(jac_rows_.size());
+    std::vector<Number> lambda(static_cast<size_t>(m_), 0.0);
+    std::copy(lambda_start_.begin(), lambda_start_.end(), lambda.begin());
+    if (!eval_grad_f(n_, x_start.data(), true, grad.data()) ||
+        !eval_jac_g(n_, x_start.data(), true, m_, static_cast<Index>(values.size()), nullptr,
+                    nullptr, values.data()))
+      return;
+    // Each first-phase duration's residual without the linking rows.
+    const int n0 = pk(1);
+    std::vector<double> r(static_cast<size_t>(n0), 0.0);
+    for (int k = 0; k < n0; ++k)
+      r[static_cast<size_t>(k)] = grad[static_cast<size_t>(h_index(k))] -
+                                  z_L_start_[static_cast<size_t>(h_index(k))] +
+                                  z_U_start_[static_cast<size_t>(h_index(k))];
+    for (size_t e = 0; e < values.size(); ++e) {
+      const int col = jac_cols_[e] - h_index(0), row = jac_rows_[e];
+      if (col < 0 || col >= n0 || row >= K_ * 2 * nt_) continue;  // defect rows only
+      r[static_cast<size_t>(col)] += values[e] * lambda[static_cast<size_t>(row)];
+    }
+    double sum = 0.0;
+    for (double v : r) sum += v;
+    time_price_ = -sum / n0;
+    double chain = 0.0;  // h_k: r_k + price + lambda_k - lambda_(k-1) = 0
+    for (int k = 0; k + 1 < n0; ++k) {
+      chain -= r[static_cast<size_t>(k)] + time_price_;
+      lambda_start_[static_cast<size_t>(duration_row(0, k))] = chain;
+    }
   }
 
   /// The initial guess (see get_starting_point) as a vector.
@@ -373,8 +438,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           // FD drives the arm joints by effort, INT every joint by acceleration.
           const double u_max = fd() && !split_[r].is_platform(j) ? joint.effort_limit
                                                                  : settings_.limit_scale * acc[j];
-          x_l[iq + 2 * nt_] = -u_max;
-          x_u[iq + 2 * nt_] = u_max;
+          // A re-solve starts with the control the plan in force has there (start_u_).
+          const bool held = k == 0 && !start_u_.empty();
+          x_l[iq + 2 * nt_] = held ? start_u_[static_cast<size_t>(offset_[r] + j)] : -u_max;
+          x_u[iq + 2 * nt_] = held ? start_u_[static_cast<size_t>(offset_[r] + j)] : u_max;
         }
       }
     }
@@ -429,12 +496,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
       T = std::min(1.25 * T, settings_.max_final_time);
-      for (int k = p * N_; k < (p + 1) * N_; ++k) x[h_index(k)] = T / N_;
-      for (int k = p * N_; k <= (p + 1) * N_; ++k) {
-        const double s = static_cast<double>(k - p * N_) / N_;
+      const int n = intervals(p);
+      for (int k = pk(p); k < pk(p + 1); ++k) x[h_index(k)] = T / n;
+      for (int k = pk(p); k <= pk(p + 1); ++k) {
+        const double s = static_cast<double>(k - pk(p)) / n;
         for (size_t r = 0; r < robots_.size(); ++r) {
           if (tracked_[r].size() > 0) {
-            set_tracked_knot(x, r, k, T / N_);
+            set_tracked_knot(x, r, k, T / n);
             continue;
           }
           const Eigen::VectorXd& a = phase_start(r, p);
@@ -463,7 +531,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     f = 0.0;
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
     for (int k = 0; k < K_; ++k)
-      f += x[h_index(k)] * (1.0 + (effort ? interval_effort(x, k) : 0.0));
+      f += x[h_index(k)] *
+           (1.0 + (effort ? interval_effort(x, k) : 0.0) + (k < pk(1) ? time_price_ : 0.0));
     return true;
   }
 
@@ -473,7 +542,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     const double w = settings_.effort_weight;
     for (int k = 0; k < K_; ++k) {
       const double h = x[h_index(k)];
-      grad[h_index(k)] = 1.0 + (effort ? interval_effort(x, k) : 0.0);
+      grad[h_index(k)] =
+          1.0 + (effort ? interval_effort(x, k) : 0.0) + (k < pk(1) ? time_price_ : 0.0);
       if (!effort) continue;
       const double c = hs_ ? 1.0 / 3.0 : 1.0;  // 2 x the end knots' quadrature weight
       for (int j = 0; j < nt_; ++j) {
@@ -507,9 +577,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       if (fd()) fd_defects(x, k, g);
     }
     for (int p = 0; p < P_; ++p)
-      for (int i = 0; i + 1 < N_; ++i) {
-        const int k = p * N_ + i;
-        g[K_ * 2 * nt_ + p * (N_ - 1) + i] = x[h_index(k)] - x[h_index(k + 1)];
+      for (int i = 0; i + 1 < intervals(p); ++i) {
+        const int k = pk(p) + i;
+        g[duration_row(p, i)] = x[h_index(k)] - x[h_index(k + 1)];
       }
     if (!target_errors(x)) return false;
     for (size_t t = 0; t < targets_.size(); ++t)
@@ -559,7 +629,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       }
       if (fd()) fd_defect_jacobian(x, k, values, e);
     }
-    for (int i = 0; i < P_ * (N_ - 1); ++i) {  // h_k - h_k+1 within each phase
+    for (int i = 0; i < K_ - P_; ++i) {  // h_k - h_k+1 within each phase
       values[e++] = 1.0;
       values[e++] = -1.0;
     }
@@ -695,7 +765,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     out.model = settings_.model;
     out.phase_durations.resize(P_);
     out.phase_durations.setZero();
-    for (int k = 0; k < K_; ++k) out.phase_durations[k / N_] += x[h_index(k)];
+    for (int k = 0; k < K_; ++k)
+      out.phase_durations[interval_phase_[static_cast<size_t>(k)]] += x[h_index(k)];
     out.times.resize(K_ + 1);
     out.times[0] = 0.0;
     for (int k = 0; k < K_; ++k) out.times[k + 1] = out.times[k] + x[h_index(k)];
@@ -852,6 +923,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     else
       coupling(rj, ri) += l.H_ba.transpose();
   }
+
+  /// The first knot of phase p (p = P: the last knot) and phase p's intervals.
+  int pk(int p) const { return phase_knot_[static_cast<size_t>(p)]; }
+  int intervals(int p) const { return pk(p + 1) - pk(p); }
+  /// The row keeping intervals i and i + 1 of phase p equal.
+  int duration_row(int p, int i) const { return K_ * 2 * nt_ + pk(p) - p + i; }
 
   int q_index(int k, int r, int j) const {
     return k * block_ + offset_[static_cast<size_t>(r)] + j;
@@ -1083,8 +1160,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       if (fd()) fd_structure(k);
     }
     for (int p = 0; p < P_; ++p)
-      for (int i = 0; i + 1 < N_; ++i) {
-        const int k = p * N_ + i, row = K_ * 2 * nt_ + p * (N_ - 1) + i;
+      for (int i = 0; i + 1 < intervals(p); ++i) {
+        const int k = pk(p) + i, row = duration_row(p, i);
         add(row, h_index(k));
         add(row, h_index(k + 1));
       }
@@ -1172,7 +1249,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   const OcpSettings& settings_;
   const std::vector<std::vector<Eigen::VectorXd>> q_goal_;
   const std::vector<Eigen::MatrixXd> tracked_;
-  const int N_, P_, K_;
+  const int P_, K_;
+  std::vector<int> phase_knot_;      ///< the first knot of each phase, then K
+  std::vector<int> interval_phase_;  ///< the phase of each interval
   int nt_ = 0, block_ = 0, n_ = 0, m_ = 0, pose_rows_ = 0;
   int defect_rows_ = 0;  ///< defects, then the rows linking the intervals of each phase
   bool hs_ = false;      ///< Hermite-Simpson (else trapezoidal)
@@ -1202,6 +1281,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Number> z_L_start_, z_U_start_, lambda_start_;
   std::vector<CollisionRow> warm_rows_;
   std::vector<Number> warm_row_lambda_;
+  /// Re-solves: the controls at knot 0, fixed, and the price of the first phase's time.
+  std::vector<Number> start_u_;
+  double time_price_ = 0.0;
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
@@ -1483,8 +1565,9 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
     }
   }
 
-  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = new IntTrapezoidalNlp(
-      problem, settings, q_goal, track_grasps(problem, settings.intervals, phases));
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp =
+      new IntTrapezoidalNlp(problem, settings, q_goal,
+                            track_grasps(problem, settings.intervals, phases), settings.intervals);
   guess = nlp->guess();
   failed.message = nlp->start_collision(guess.data());
   if (!failed.message.empty()) return nullptr;
@@ -1523,13 +1606,12 @@ bool succeeded(Ipopt::ApplicationReturnStatus status) {
 // A start at a previous solution with its multipliers (warm), or at the guess: Ipopt's pushes
 // away from the bounds and a large barrier parameter would throw a warm start away.
 void set_start_options(Ipopt::IpoptApplication& app, const OcpSettings& settings, bool warm,
-                       int max_iterations) {
+                       int max_iterations, double warm_mu) {
   app.Options()->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
   app.Options()->SetNumericValue("warm_start_bound_push", 1e-9);
   app.Options()->SetNumericValue("warm_start_slack_bound_push", 1e-9);
   app.Options()->SetNumericValue("warm_start_mult_bound_push", 1e-9);
-  app.Options()->SetNumericValue("mu_init",
-                                 warm ? settings.warm_barrier_init : settings.barrier_init);
+  app.Options()->SetNumericValue("mu_init", warm ? warm_mu : settings.barrier_init);
   app.Options()->SetIntegerValue("max_iter", max_iterations);
 }
 
@@ -1560,7 +1642,7 @@ Ipopt::ApplicationReturnStatus solve_screened(Ipopt::IpoptApplication& app,
                    std::back_inserter(merged));
     active = std::move(merged);
     nlp->start_from_last_solve();
-    set_start_options(app, settings, true, max_iterations);
+    set_start_options(app, settings, true, max_iterations, settings.warm_barrier_init);
   }
   return status;
 }
@@ -1635,7 +1717,7 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
     if (g.offsets.empty())
       for (size_t h = 1; h < g.holders.size(); ++h)
         g.offsets.push_back(grasp_offset(s.problem, g, h));
-  set_start_options(*s.app, s.settings, false, s.settings.max_iterations);
+  set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
   if (s.settings.transcription == Transcription::kMultipleShooting)
     return internal::solve_shooting(s.problem, s.settings, s.nlp->trajectory(guess.data()), *s.app);
@@ -1695,7 +1777,21 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
                      std::to_string(s.accepted->trajectory.t_opt) + " s";
     return failed;
   }
-  const bool rebuild = dropped != s.dropped;
+  // The first phase keeps the accepted plan's knots ahead of `elapsed`: starting on one of them,
+  // the shifted solution is the accepted one on its own grid, exactly.
+  const Eigen::VectorXd& T = s.accepted->trajectory.times;
+  const auto& opk = s.accepted->phase_knot;
+  int first_intervals = 0;
+  for (int k = opk[static_cast<size_t>(dropped)] + 1; k <= opk[static_cast<size_t>(dropped) + 1];
+       ++k)
+    first_intervals += T[k] > elapsed + 1e-9 ? 1 : 0;
+  if (first_intervals < 2) {
+    failed.message = "elapsed time " + std::to_string(elapsed) +
+                     " s leaves less than two intervals of the phase it is in";
+    return failed;
+  }
+  const bool rebuild =
+      dropped != s.dropped || !Ipopt::IsValid(s.nlp) || first_intervals != s.nlp->first_intervals();
   if (rebuild) {
     s.nlp = nullptr;
     s.seen = false;
@@ -1713,6 +1809,31 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
   for (size_t r = 0; r < R; ++r) {
     s.problem.robots[r].q0 = q0[r];
     s.problem.robots[r].qd0 = qd0[r];
+  }
+  // Measured states never close a grasp exactly, and the grasp holds from knot 1 on: each
+  // follower's start moves onto it, by the smallest inverse-kinematics step from the state given.
+  std::vector<std::vector<FrameTarget>> onto(R);
+  for (const Grasp& g : s.problem.grasps) {
+    const OcpRobot& first = s.problem.robots[static_cast<size_t>(g.holders[0].robot)];
+    dynamics::Workspace ws(*first.robot->model);
+    dynamics::forward_kinematics(*first.robot->model, ws, first.q0);
+    const dynamics::SE3 held =
+        dynamics::frame_placement(*first.robot->model, ws, g.holders[0].frame);
+    for (size_t h = 1; h < g.holders.size(); ++h) {
+      onto[static_cast<size_t>(g.holders[h].robot)].push_back(
+          {g.holders[h].frame, held * g.offsets[h - 1], true, 0});
+    }
+  }
+  for (size_t r = 0; r < R; ++r) {
+    if (onto[r].empty()) continue;
+    OcpRobot& robot = s.problem.robots[r];
+    dynamics::Workspace ws(*robot.robot->model);
+    IkOptions options = guess_ik_options(*robot.robot);
+    options.restarts = 0;
+    const IkResult ik = solve_ik(*robot.robot->model, ws, onto[r], robot.q0, options);
+    if (ik.converged) robot.q0 = ik.q;
+  }
+  for (size_t r = 0; r < R; ++r) {
     // The targets were checked by the first solve: only the start is new.
     failed.message = describe_start_problem(s.problem.robots[r], {}, 0);
     if (!failed.message.empty()) return failed;
@@ -1722,7 +1843,8 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
     for (const auto& goals : s.accepted_q_goal)
       q_goal.emplace_back(goals.begin() + dropped, goals.end());
     s.nlp = new IntTrapezoidalNlp(s.problem, s.settings, q_goal,
-                                  std::vector<Eigen::MatrixXd>(s.problem.robots.size()));
+                                  std::vector<Eigen::MatrixXd>(s.problem.robots.size()),
+                                  first_intervals);
     s.dropped = dropped;
   }
   std::vector<Row> active = s.nlp->shift_from(*s.accepted, elapsed, dropped);
@@ -1734,7 +1856,10 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
   std::set_union(active.begin(), active.end(), close.begin(), close.end(),
                  std::back_inserter(merged));
   const bool reuse = s.seen && merged == s.nlp->active();
-  set_start_options(*s.app, s.settings, true, s.settings.warm_max_iterations);
+  if (!reuse) s.nlp->set_active(merged);
+  s.nlp->price_first_phase();
+  set_start_options(*s.app, s.settings, true, s.settings.warm_max_iterations,
+                    s.settings.resolve_barrier_init);
   const auto start = std::chrono::steady_clock::now();
   s.nlp->deadline = deadline_after(start, time_budget);
   int iterations = 0, rounds = 0;

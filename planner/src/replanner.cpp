@@ -15,6 +15,9 @@ namespace {
 
 using Status = tandem::planner_status_t;
 
+// s from a plan's publication to its arrival at the robots, allowed for in its start time.
+constexpr double kLatency = 0.01;
+
 std::string str(double v) {
   std::ostringstream s;
   s << v;
@@ -281,30 +284,48 @@ void Replanner::solve_new_goal() {
     return;
   }
   solver_.accept();
-  publish_plan(solver_.problem(), s);
+  // The robots kept their clock running while it solved: the plan starts when it can arrive.
+  publish_plan(solver_.problem(), s,
+               now_ + static_cast<int64_t>(std::llround((s.solve_time + kLatency) * 1e6)));
 }
 
 void Replanner::resolve() {
   if (!solver_.has_accepted() || now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
     return;
+  const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
+  if (now < 0.0) return;  // the last plan has not started yet: again at the next state
   last_cycle_ = now_;
-  const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
+  // The new plan starts at the first knot of the plan in force that the solve cannot miss, from
+  // the state predicted there: the plan's, moved by the tracking error measured now. Starting
+  // on a knot, the warm start is the rest of the plan in force, exactly (OcpSolver::resolve).
+  const double budget = settings_.deadline_fraction * settings_.period;
+  Eigen::Index knot = 0;
+  while (knot + 1 < plan_.times.size() && plan_.times[knot] < now + budget) ++knot;
+  const double start = plan_.times[knot];
   double phase_end = 0.0;
-  for (Eigen::Index p = 0; p < plan_.phase_durations.size() && phase_end <= elapsed; ++p)
+  for (Eigen::Index p = 0; p < plan_.phase_durations.size() && phase_end <= start; ++p)
     phase_end += plan_.phase_durations[p];
-  if (phase_end - elapsed < settings_.min_horizon) return;  // the plan runs out instead
+  if (phase_end - start < settings_.min_horizon) return;  // the plan runs out instead
   const std::string missing = missing_states();
   if (!missing.empty()) {
     report("no re-solve: " + missing + "; plan " + std::to_string(plan_id_) + " stays");
     return;
   }
   std::vector<Eigen::VectorXd> q0, qd0;
-  for (const Measured& m : states_) {
-    q0.push_back(m.q);
-    qd0.push_back(m.qd);
+  Eigen::VectorXd q_now, qd_now, q_start, qd_start, qdd;
+  for (size_t r = 0; r < robots_.size(); ++r) {
+    interpolate(plan_, r, now, q_now, qd_now, qdd);
+    interpolate(plan_, r, start, q_start, qd_start, qdd);
+    const auto& model = *robots_[r]->model;
+    q0.push_back((q_start + states_[r].q - q_now)
+                     .cwiseMax(model.lower_limits())
+                     .cwiseMin(model.upper_limits()));
+    Eigen::VectorXd v = qd_start + states_[r].qd - qd_now;
+    for (int j = 0; j < model.nv(); ++j)
+      v[j] = std::clamp(v[j], -model.joint(j).velocity_limit, model.joint(j).velocity_limit);
+    qd0.push_back(v);
   }
-  const OcpSolution s =
-      solver_.resolve(q0, qd0, elapsed, settings_.deadline_fraction * settings_.period);
+  const OcpSolution s = solver_.resolve(q0, qd0, start, budget);
   last_solve_ = s;
   resolve_times_.push_back(s.solve_time);
   resolve_iterations_.push_back(s.iterations);
@@ -314,7 +335,7 @@ void Replanner::resolve() {
     return;
   }
   solver_.accept();
-  publish_plan(solver_.problem(), s);
+  publish_plan(solver_.problem(), s, plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)));
 }
 
 std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& plan) const {
@@ -338,12 +359,15 @@ std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& 
   return "";
 }
 
-void Replanner::publish_plan(const OcpProblem& problem, const OcpSolution& plan) {
-  tandem::trajectory_t msg = trajectory_message(problem, plan, ++plan_id_, goal_id_, now_, now_);
+void Replanner::publish_plan(const OcpProblem& problem, const OcpSolution& plan,
+                             int64_t start_utime) {
+  tandem::trajectory_t msg =
+      trajectory_message(problem, plan, ++plan_id_, goal_id_, now_, start_utime);
   msg.utime = now_;
   sink_.publish(msg);
   plan_ = plan;
-  plan_start_ = last_cycle_ = now_;
+  plan_start_ = start_utime;
+  last_cycle_ = now_;
   state_ = Status::EXECUTING;
   status(state_, "");
 }
@@ -373,7 +397,7 @@ void Replanner::check_reached() {
 // over T), so that grasps stay closed and the path stays collision-free. T grows until the
 // accelerations fit.
 void Replanner::brake() {
-  const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
+  const double elapsed = std::max(0.0, 1e-6 * static_cast<double>(now_ - plan_start_));
   if (elapsed >= plan_.t_opt) return;  // at rest already
   const OcpProblem& problem = solver_.problem();
   OcpProblem at_rest = problem;
@@ -408,7 +432,7 @@ void Replanner::brake() {
       at_rest.robots.push_back({robots_[r], b.q[r].row(0).transpose(), {}});
     error = check_plan(at_rest, b);
     if (error.empty()) {
-      publish_plan(at_rest, b);
+      publish_plan(at_rest, b, now_);
       return;
     }
   }

@@ -152,12 +152,15 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
           }
       }
     }
-    // Each target at the knot that ends its phase.
-    const auto phases = std::max<Eigen::Index>(1, solution.phase_durations.size());
-    const Eigen::Index per_phase = (solution.times.size() - 1) / phases;
+    // Each target at the knot that ends its phase: the knot nearest the phase's end time (a
+    // re-solve's first phase has fewer intervals than the others).
     for (const auto& target : robots[r].targets) {
-      dynamics::forward_kinematics(
-          model, ws, solution.q[r].row((target.waypoint + 1) * per_phase).transpose());
+      const double end = solution.phase_durations.size() == 0
+                             ? solution.t_opt
+                             : solution.phase_durations.head(target.waypoint + 1).sum();
+      Eigen::Index knot = 0;
+      (solution.times.array() - end).abs().minCoeff(&knot);
+      dynamics::forward_kinematics(model, ws, solution.q[r].row(knot).transpose());
       const dynamics::SE3 T = dynamics::frame_placement(model, ws, target.frame);
       v.terminal_position_error = std::max(v.terminal_position_error, (T.p - target.pose.p).norm());
       if (target.orientation)

@@ -1,10 +1,16 @@
 #include "tandem/sim/closed_loop.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/kinematics.hpp"
 #include "tandem/messaging/checked.hpp"
 #include "tandem/planner/daemon.hpp"
 #include "tandem/planner/plan_message.hpp"
@@ -13,6 +19,31 @@ namespace tandem::sim {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The way back: every robot's own targets replaced by its TCP poses at the start.
+planner::OcpProblem return_problem(const planner::OcpProblem& problem) {
+  planner::OcpProblem back = problem;
+  for (auto& r : back.robots) {
+    if (r.targets.empty()) continue;
+    dynamics::Workspace ws(*r.robot->model);
+    dynamics::forward_kinematics(*r.robot->model, ws, r.q0);
+    std::vector<planner::FrameTarget> start;
+    for (auto t : r.targets)
+      if (t.waypoint == 0) {
+        t.pose = dynamics::frame_placement(*r.robot->model, ws, t.frame);
+        start.push_back(t);
+      }
+    r.targets = start;
+  }
+  return back;
+}
+
+long resident_kb() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
 
 // Everything on the bus into a log file, stamped with the simulated clock.
 struct Recorder {
@@ -35,6 +66,13 @@ struct Recorder {
 
 }  // namespace
 
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double last = static_cast<double>(v.size() - 1);
+  return v[static_cast<size_t>(std::min(last, std::floor(p * static_cast<double>(v.size()))))];
+}
+
 ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
                                  const ClosedLoopOptions& options) {
   ClosedLoopResult result;
@@ -52,7 +90,10 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   std::vector<const description::RobotDescription*> descriptions;
   for (const auto& r : scenario.problem.robots) descriptions.push_back(r.robot);
   planner::PlannerDaemon daemon(lcm, descriptions, options.planner);
+  const auto wall_start = Clock::now();
   Clock::time_point goal_sent{};
+  int64_t goal_id = 0;
+  bool goal_due = false;
   messaging::CheckedSubscriber<tandem::trajectory_t> plans(
       lcm, planner::PlannerChannels{}.trajectory,
       [&](const tandem::trajectory_t& msg, const std::string&) {
@@ -69,9 +110,12 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
           result.statuses.push_back(msg.message);
           result.outcome = msg.message;
         }
-        if (msg.state == tandem::planner_status_t::REACHED && msg.goal_id == 1) {
-          result.reached = true;
-          result.time_to_goal = robots.time() - options.goal_time;
+        if (msg.state == tandem::planner_status_t::REACHED && msg.goal_id == goal_id) {
+          if (goal_id == 1) result.time_to_goal = robots.time() - options.goal_time;
+          ++result.goals_reached;
+          result.rss_kb.push_back(resident_kb());
+          goal_due = goal_id < options.goals;
+          result.reached = !goal_due;
         }
       },
       [](const std::string&, const std::string&) {});
@@ -81,10 +125,13 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   std::vector<std::vector<Eigen::VectorXd>> q(robots.size()), qd(robots.size());
   bool sent = false, done = false;
   double stop_at = options.timeout;
+  const planner::OcpProblem back = return_problem(scenario.problem);
   while (robots.time() < stop_at) {
-    if (!sent && robots.time() >= options.goal_time) {
+    if ((!sent && robots.time() >= options.goal_time) || goal_due) {
+      ++goal_id;
+      goal_due = false;
       const tandem::goal_t goal = planner::goal_message(
-          scenario.problem, 1,
+          goal_id % 2 == 1 ? scenario.problem : back, goal_id,
           options.robots.start_utime + static_cast<int64_t>(robots.time() * 1e6));
       const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(goal);
       goal_sent = Clock::now();
@@ -97,7 +144,8 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
     if (!robots.step()) break;
     daemon.spin_once(0);
     const double t = robots.time();
-    if (std::abs(t / sample - std::round(t / sample)) < 1e-6)
+    // A soak run of many goals records nothing: its memory figure is the daemon's.
+    if (options.goals == 1 && std::abs(t / sample - std::round(t / sample)) < 1e-6)
       for (size_t r = 0; r < robots.size(); ++r) {
         q[r].push_back(robots.robot(r).q());
         qd[r].push_back(robots.robot(r).qd());
@@ -114,7 +162,10 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   result.cold_times = daemon.replanner().cold_times();
   result.resolve_times = daemon.replanner().resolve_times();
   result.resolve_iterations = daemon.replanner().resolve_iterations();
+  result.heartbeats = daemon.heartbeats();
+  result.wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
 
+  if (q.front().empty()) return result;
   planner::OcpSolution executed;
   const auto n = static_cast<Eigen::Index>(q.front().size());
   executed.times = Eigen::VectorXd::LinSpaced(n, sample, sample * static_cast<double>(n));

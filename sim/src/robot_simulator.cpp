@@ -71,23 +71,33 @@ std::string RobotSimulator::set_trajectory(const planner::OcpSolution& plan, siz
   if (!error.empty()) return "robot '" + robot_.name + "': " + error;
   const Eigen::Index knots = plan.times.size();
   const auto &Q = plan.q[index], &V = plan.qd[index], &A = plan.qdd[index];
-  plan_ = planner::OcpSolution();
-  plan_.times = plan.times;
-  plan_.t_opt = plan.times[knots - 1];
-  plan_.q = {Q};
-  plan_.qd = {V};
-  plan_.qdd = {A};
-  if (index < plan.qdd_mid.size()) plan_.qdd_mid = {plan.qdd_mid[index]};
-  plan_start_ = start_time;
+  // A plan that starts later takes over when it starts: until then the one in force goes on.
+  const bool later = start_time > time_ && !plan_.q.empty();
+  planner::OcpSolution& into = later ? next_ : plan_;
+  into = planner::OcpSolution();
+  into.times = plan.times;
+  into.t_opt = plan.times[knots - 1];
+  into.q = {Q};
+  into.qd = {V};
+  into.qdd = {A};
+  if (index < plan.qdd_mid.size()) into.qdd_mid = {plan.qdd_mid[index]};
+  (later ? next_start_ : plan_start_) = start_time;
+  pending_ = later;
   return "";
 }
 
 void RobotSimulator::hold() {
   plan_ = planner::OcpSolution();
+  pending_ = false;
   hold_ = q_;
 }
 
 void RobotSimulator::reference(double t) {
+  if (pending_ && t >= next_start_) {
+    std::swap(plan_, next_);
+    plan_start_ = next_start_;
+    pending_ = false;
+  }
   if (plan_.q.empty()) {
     q_ref_ = hold_;
     qd_ref_.setZero();

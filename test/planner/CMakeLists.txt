@@ -29,3 +29,20 @@ add_test(NAME planner.cli_solve_json_fd
   COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point_fd.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/point_to_point_fd.json)
+
+# tandem-planner and tandem-sim as processes over UDP multicast in a private network namespace:
+# a goal is reached, no state beyond a limit or in collision, clean stops, heartbeats.
+add_executable(daemon_processes daemon_processes.cpp)
+target_link_libraries(daemon_processes PRIVATE tandem::planner tandem::warnings)
+foreach(case IN ITEMS robot_a:robot_a_point_to_point cooperative:cooperative_panel)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 config)
+  list(GET parts 1 scenario)
+  add_test(NAME planner.processes_over_udpm_${scenario}
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:daemon_processes>
+      $<TARGET_FILE:tandem-planner> $<TARGET_FILE:tandem-sim>
+      ${PROJECT_SOURCE_DIR}/config/planner/${config}.yaml
+      ${PROJECT_SOURCE_DIR}/config/scenarios/${scenario}.yaml)
+  set_tests_properties(planner.processes_over_udpm_${scenario} PROPERTIES
+    PASS_REGULAR_EXPRESSION "\n0 failed" TIMEOUT 300)
+endforeach()

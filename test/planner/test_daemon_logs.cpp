@@ -102,14 +102,17 @@ Replay replay(const std::string& name, const std::vector<std::string>& robots) {
   return r;
 }
 
-// Every plan: ids increasing, stamped with a state's utime that starts it, within the limits
-// at its knots.
+// Every plan: ids increasing, stamped with the utime of a state it started from, within the
+// limits at its knots.
 void expect_consistent_plans(const Replay& r, const std::vector<std::string>& robots) {
   int64_t last = 0;
   for (const auto& p : r.out.plans) {
     EXPECT_GT(p.plan_id, last);
     last = p.plan_id;
-    EXPECT_EQ(p.start_utime, p.state_utime);
+    // A plan starts after its state: a goal's when it can arrive (its solve time later), a
+    // re-solve's at a knot of the plan in force after its deadline.
+    EXPECT_GE(p.start_utime, p.state_utime);
+    EXPECT_LE(p.start_utime - p.state_utime, 5'100'000);
     EXPECT_TRUE(r.state_utimes.count(p.state_utime)) << p.state_utime;
     EXPECT_EQ(p.num_robots, static_cast<int>(robots.size()));
     for (const auto& entry : p.robots) {

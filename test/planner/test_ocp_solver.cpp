@@ -39,13 +39,14 @@ void expect_feasible(const OcpProblem& problem, const OcpSolution& s) {
   }
   const Verification v = verify(problem, s);
   EXPECT_GE(v.min_collision_distance, -1e-6) << v.collision_where;
-  EXPECT_LE(v.terminal_position_error, 1e-6);
-  EXPECT_LE(v.terminal_orientation_error, 1e-6);
+  EXPECT_LE(v.terminal_position_error, 1e-5);  // Ipopt's tol
+  EXPECT_LE(v.terminal_orientation_error, 1e-5);
 }
 
-// Re-solving from a state on the accepted plan: Bellman's principle says the rest of the plan
-// is still optimal, so the shifted plan is nearly the answer. Cycles of 50 ms, each accepting
-// its solution, as the planner daemon does.
+// Re-solving from a state on the accepted plan, at one of its knots: Bellman's principle says
+// the rest of the plan is still optimal, and on the plan's own knots the shifted plan is that
+// rest exactly. Cycles of two intervals (about 50 ms), each accepting its solution, as the
+// planner daemon does.
 TEST(OcpSolver, WarmResolvesFromThePlanFollowItsTailInFewerIterations) {
   const Scenario sc = scenario("robot_a_point_to_point");
   OcpSolver solver(sc.settings);
@@ -58,12 +59,14 @@ TEST(OcpSolver, WarmResolvesFromThePlanFollowItsTailInFewerIterations) {
   int warm_iterations = 0;
   const int cycles = 8;
   for (int cycle = 0; cycle < cycles; ++cycle) {
-    states_at(last, 0.05, q, qd);
-    const OcpSolution warm = solver.resolve(q, qd, 0.05, 0.0);
+    const double elapsed = last.times[2];
+    states_at(last, elapsed, q, qd);
+    const OcpSolution warm = solver.resolve(q, qd, elapsed, 0.0);
     ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
     EXPECT_TRUE(warm.warm);
-    EXPECT_TRUE(warm.reused_nlp) << "same phases and collision rows: the same NLP object";
-    EXPECT_NEAR(warm.t_opt, last.t_opt - 0.05, 0.01 * cold.t_opt);
+    EXPECT_EQ(warm.times.size(), last.times.size() - 2) << "the knots ahead, no more";
+    // Not quite the tail: the tail's intervals need not equal those passed any more.
+    EXPECT_NEAR(warm.t_opt, last.t_opt - elapsed, 1e-3 * cold.t_opt);
     EXPECT_TRUE(warm.q[0].row(0).transpose().isApprox(q[0], 1e-12));
     EXPECT_TRUE(warm.qd[0].row(0).transpose().isApprox(qd[0], 1e-12));
     expect_feasible(solver.problem(), warm);
@@ -73,7 +76,15 @@ TEST(OcpSolver, WarmResolvesFromThePlanFollowItsTailInFewerIterations) {
   }
   std::printf("robot A: cold solve %d iterations, warm re-solves %.1f on average (%d cycles)\n",
               cold.iterations, static_cast<double>(warm_iterations) / cycles, cycles);
-  EXPECT_LT(warm_iterations, cycles * cold.iterations);
+  EXPECT_LE(warm_iterations, 4 * cycles);
+  // The same start again (a cycle that missed its deadline is repeated): the same structure, so
+  // Ipopt re-solves the same NLP object.
+  const double elapsed = last.times[2];
+  states_at(last, elapsed, q, qd);
+  ASSERT_EQ(solver.resolve(q, qd, elapsed, 0.0).status, OcpStatus::kSolved);
+  const OcpSolution again = solver.resolve(q, qd, elapsed, 0.0);
+  EXPECT_TRUE(again.reused_nlp);
+  EXPECT_EQ(again.status, OcpStatus::kSolved) << again.message;
 }
 
 TEST(OcpSolver, RecoversFromADisturbance) {
@@ -99,12 +110,13 @@ TEST(OcpSolver, DropsTheWaypointsPassed) {
   ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
   ASSERT_GE(cold.phase_durations.size(), 2);
   solver.accept();
-  const double elapsed = cold.phase_durations[0] + 0.3 * cold.phase_durations[1];
+  const double elapsed = cold.times[20 + 6];  // 6 knots into the second phase (of 20)
   std::vector<Eigen::VectorXd> q, qd;
   states_at(cold, elapsed, q, qd);
   const OcpSolution warm = solver.resolve(q, qd, elapsed, 0.0);
   ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
   EXPECT_FALSE(warm.reused_nlp) << "a phase fewer: a new NLP";
+  EXPECT_EQ(warm.times.size(), cold.times.size() - 26) << "the 20 + 6 knots passed";
   EXPECT_EQ(warm.phase_durations.size(), cold.phase_durations.size() - 1);
   EXPECT_NEAR(warm.t_opt, cold.t_opt - elapsed, 0.01 * cold.t_opt);
   for (const auto& t : solver.problem().robots[0].targets) EXPECT_GE(t.waypoint, 0);
@@ -156,7 +168,8 @@ TEST(OcpSolver, RefusesBadStarts) {
 }
 
 // Measured states are never exactly on the grasp: the offsets taken when the workpiece is
-// grasped hold for every re-solve, so the grasp does not drift from plan to plan.
+// grasped hold for every re-solve, so the grasp does not drift from plan to plan, and a
+// follower's start is moved onto the grasp.
 TEST(OcpSolver, KeepsTheGraspOffsetsOfTheFirstSolve) {
   const Scenario sc = scenario("cooperative_panel");
   OcpSolver solver(sc.settings);
@@ -166,8 +179,10 @@ TEST(OcpSolver, KeepsTheGraspOffsetsOfTheFirstSolve) {
   const std::vector<dynamics::SE3> offsets = solver.problem().grasps[0].offsets;
   ASSERT_EQ(offsets.size(), 1u);
   std::vector<Eigen::VectorXd> q, qd;
-  states_at(cold, 0.2, q, qd);
-  const OcpSolution warm = solver.resolve(q, qd, 0.2, 0.0);
+  const double elapsed = cold.times[8];
+  states_at(cold, elapsed, q, qd);
+  q[1][8] += 1e-4;  // a tracking error on robot B's arm: off the grasp by about 0.05 mm
+  const OcpSolution warm = solver.resolve(q, qd, elapsed, 0.0);
   ASSERT_EQ(warm.status, OcpStatus::kSolved) << warm.message;
   std::printf("cooperative panel: cold %d iterations %.0f ms, warm %d iterations %.0f ms\n",
               cold.iterations, 1e3 * cold.solve_time, warm.iterations, 1e3 * warm.solve_time);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -42,14 +43,15 @@ class PlannerDaemon : public ReplannerSink {
   /// Handles the messages that arrived (waiting up to timeout_ms for the first), then sends a
   /// heartbeat when one is due (once a second of wall time).
   void spin_once(int timeout_ms);
-  /// spin_once until `stop` is set (by a signal handler).
+  /// spin_once until `stop` is set (by a signal handler), the heartbeats from a thread of their
+  /// own, so that a long solve does not stop them.
   void run(const std::atomic<bool>& stop);
 
   void publish(const tandem::trajectory_t& plan) override;
   void publish(const tandem::planner_status_t& status) override;
 
   Replanner& replanner() { return replanner_; }
-  int64_t heartbeats() const { return heartbeat_seq_; }
+  int64_t heartbeats() const { return heartbeat_seq_.load(); }
   const tandem::planner_status_t& last_status() const { return last_status_; }
 
  private:
@@ -61,7 +63,10 @@ class PlannerDaemon : public ReplannerSink {
   Replanner replanner_;
   messaging::CheckedSubscriber<tandem::robot_state_t> states_;
   messaging::CheckedSubscriber<tandem::goal_t> goals_;
-  int64_t heartbeat_seq_ = 0;
+  void heartbeat();
+  std::atomic<int64_t> heartbeat_seq_{0};
+  std::atomic<bool> heartbeat_thread_{false};
+  std::mutex publish_mutex_;
   std::chrono::steady_clock::time_point next_heartbeat_;
   tandem::planner_status_t last_status_{};
 };

@@ -112,6 +112,10 @@ struct OcpSettings {
   /// mu_init of the screening rounds after the first, which start from the last solution and
   /// its multipliers.
   double warm_barrier_init = 1e-6;
+  /// mu_init of OcpSolver::resolve, which starts from the accepted solution. Measured in the
+  /// closed loop (tandem bench replan, robot A): 1e-6 12.1 ms median, 1e-8 8.3 ms, 1e-9 and
+  /// 1e-10 11.7-11.9 ms, 1e-4 25 ms.
+  double resolve_barrier_init = 1e-8;
   /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 6 = QAMD. Measured against
   /// Ipopt's automatic choice (7, which picks METIS here): cooperative panel 150 -> 60 ms per
   /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same

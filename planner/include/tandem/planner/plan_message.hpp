@@ -4,8 +4,8 @@
 // receiver matches them by name, not by position.
 #include <string>
 
-#include "tandem/planner/ocp.hpp"
 #include "tandem/goal_t.hpp"
+#include "tandem/planner/ocp.hpp"
 #include "tandem/trajectory_t.hpp"
 
 namespace tandem::planner {

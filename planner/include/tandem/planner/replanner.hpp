@@ -34,7 +34,9 @@ struct ReplannerSettings {
   double deadline_fraction = 0.8;  ///< a re-solve may take this fraction of the period (wall)
   double cold_time_limit = 5.0;    ///< s of wall time for the solve of a new goal
   /// s: no re-solve when less remains of the plan's current phase; the plan runs out instead.
-  double min_horizon = 0.1;
+  /// Near a phase's end few intervals are left to absorb a tracking error: measured (robot A),
+  /// the re-solves of the last 0.25 s took 6-30 iterations, those before 1-2.
+  double min_horizon = 0.25;
   double state_timeout = 0.5;  ///< s: a robot whose newest state is older is not planned for
   /// A measured position beyond a joint limit by at most this (rad or m), or a velocity beyond
   /// by at most this fraction of its limit, is clamped (noise); farther, the state is refused.
@@ -102,7 +104,8 @@ class Replanner {
   void brake();
   // Verification and size checks of a solution; empty when it may be published.
   std::string check_plan(const OcpProblem& problem, const OcpSolution& plan) const;
-  void publish_plan(const OcpProblem& problem, const OcpSolution& plan);
+  /// Publishes a plan whose t = 0 is at start_utime (now_ or a knot of the plan in force).
+  void publish_plan(const OcpProblem& problem, const OcpSolution& plan, int64_t start_utime);
   void status(int8_t state, const std::string& message);
   void status(int8_t state, const std::string& message, int64_t goal_id);
   void report(const std::string& message);  ///< a status in the current state

@@ -21,8 +21,11 @@ struct ClosedLoopOptions {
   }();
   planner::ReplannerSettings planner;
   double goal_time = 0.1;  ///< s of simulated time at which the scenario's goal is sent
-  double timeout = 30.0;   ///< s of simulated time
-  std::string log_file;    ///< every message, as an LCM log (timestamps: simulated utime)
+  /// Goals sent one after the other, each when the one before is reached: odd ones the
+  /// scenario's targets, even ones back to the start (a soak run).
+  int goals = 1;
+  double timeout = 30.0;  ///< s of simulated time
+  std::string log_file;   ///< every message, as an LCM log (timestamps: simulated utime)
   /// A disturbance: at impulse_time (< 0: none) robot impulse_robot's velocities get impulse.
   double impulse_time = -1.0;
   size_t impulse_robot = 0;
@@ -30,9 +33,13 @@ struct ClosedLoopOptions {
 };
 
 struct ClosedLoopResult {
-  bool reached = false;
+  bool reached = false;  ///< every goal
+  int goals_reached = 0;
   std::string outcome;           ///< the last status message with a text
-  double time_to_goal = 0.0;     ///< s of simulated time from the goal to REACHED
+  double time_to_goal = 0.0;     ///< s of simulated time from the first goal to its REACHED
+  std::vector<long> rss_kb;      ///< resident memory of the process when each goal was reached
+  int64_t heartbeats = 0;        ///< sent by the daemon
+  double wall_time = 0.0;        ///< s the run took
   int plans = 0;                 ///< trajectories published
   int largest_message = 0;       ///< bytes, of everything the daemon published
   double first_plan_wall = 0.0;  ///< s of wall time from sending the goal to the first plan
@@ -44,6 +51,9 @@ struct ClosedLoopResult {
   /// collisions and grasps of what the robots did, and the final pose errors.
   planner::Verification executed;
 };
+
+/// The p-quantile (0..1) of v, nearest rank; 0 for none.
+double percentile(std::vector<double> v, double p);
 
 ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
                                  const ClosedLoopOptions& options);

@@ -39,9 +39,10 @@ class RobotSimulator {
                  const SimulatorSettings& settings = {});
 
   /// Tracks robot `index` of `plan` (knot times relative to `start_time`, s of simulation
-  /// time) from now on; before start_time it holds the plan's first knot, after its end the
-  /// last. Returns an empty string, or why the plan was refused (sizes, non-finite values,
-  /// knot times not increasing), in which case the previous reference stays.
+  /// time) from start_time on: until then the plan in force goes on (without one, the plan's
+  /// first knot is held); after its end it holds the last knot. Returns an empty string, or why the
+  /// plan was refused (sizes, non-finite values, knot times not increasing), in which case the
+  /// previous reference stays.
   std::string set_trajectory(const planner::OcpSolution& plan, size_t index, double start_time);
   /// Holds the current position from now on.
   void hold();
@@ -70,6 +71,9 @@ class RobotSimulator {
   std::vector<dynamics::FrameWrench> payload_;
   planner::OcpSolution plan_;  ///< one robot; empty: hold hold_
   double plan_start_ = 0.0;
+  planner::OcpSolution next_;  ///< a plan that takes over at next_start_, if pending_
+  double next_start_ = 0.0;
+  bool pending_ = false;
   Eigen::VectorXd hold_;
   double time_ = 0.0;
   Eigen::VectorXd q_, qd_, tau_, x_, q_ref_, qd_ref_, qdd_ref_, command_;
