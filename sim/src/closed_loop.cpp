@@ -120,7 +120,8 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
       },
       [](const std::string&, const std::string&) {});
 
-  // The executed motion, sampled every 10 ms.
+  // The executed motion, sampled every 10 ms: positions and velocities, the states a robot
+  // measures (accelerations stay zero, unchecked).
   const double sample = 0.01;
   std::vector<std::vector<Eigen::VectorXd>> q(robots.size()), qd(robots.size());
   bool sent = false, done = false;
@@ -178,7 +179,6 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
     for (Eigen::Index k = 0; k < n; ++k) {
       Q.row(k) = q[r][static_cast<size_t>(k)].transpose();
       QD.row(k) = qd[r][static_cast<size_t>(k)].transpose();
-      if (k > 0) QDD.row(k - 1) = (QD.row(k) - QD.row(k - 1)) / sample;
     }
     executed.q.push_back(Q);
     executed.qd.push_back(QD);

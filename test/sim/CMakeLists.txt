@@ -1,4 +1,4 @@
-tandem_add_gtest(test_sim test_robot_simulator.cpp test_mock_robots.cpp)
+tandem_add_gtest(test_sim test_robot_simulator.cpp test_mock_robots.cpp test_closed_loop.cpp)
 target_link_libraries(test_sim PRIVATE tandem::sim tandem_test_allocation_probe)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/test/planner)
 
