@@ -11,6 +11,7 @@
 #include "json.hpp"
 #include "tandem/dynamics/error.hpp"
 #include "tandem/messaging/checked.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 #include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/scenario.hpp"
@@ -151,6 +152,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   json::number(f, o.max_final_time);
   std::fprintf(f, ",\"collision_margin\":");
   json::number(f, o.collision_margin);
+  std::fprintf(f, ",\"obstacle_margin\":");
+  json::number(f, o.obstacle_margin);
   std::fprintf(f,
                ",\"self_collision\":%s,\"inter_robot_collision\":%s,"
                "\"orientation_branch_bound\":",
@@ -244,6 +247,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
     json::number(f, v->max_bound_violation);
     std::fprintf(f, ",\"min_collision_distance\":");
     json::number(f, v->min_collision_distance);
+    std::fprintf(f, ",\"min_obstacle_clearance\":");
+    json::number(f, v->min_obstacle_clearance);
     std::fprintf(f, ",\"max_torque_ratio\":");
     json::number(f, v->max_torque_ratio);
     std::fprintf(f, ",\"max_payload\":");
@@ -316,12 +321,19 @@ int solve_command(const Args& args) {
               s.iterations, s.ipopt_status, 1e3 * s.solve_time);
   std::printf("  %d collision constraints in the NLP after %d screening round(s)\n",
               s.collision_rows, s.screening_rounds);
+  if (scenario.problem.obstacles)
+    std::printf("  %d of them against %zu occupied voxels of %s\n", s.obstacle_rows,
+                scenario.problem.obstacles->size(), scenario.problem.obstacles->source().c_str());
   const planner::Verification v = planner::verify(scenario.problem, s);
   std::printf("verification at %d samples (10x the grid):\n", v.samples);
   std::printf("  worst bound excess      %+.3e (%s)\n", v.max_bound_violation,
               v.bound_where.c_str());
   std::printf("  least sphere distance   %+.4f m (%s)\n", v.min_collision_distance,
               v.collision_where.c_str());
+  if (scenario.problem.obstacles)
+    std::printf("  least obstacle distance %+.4f m (%s; margin %.3f m)\n", v.min_obstacle_clearance,
+                v.obstacle_where.empty() ? "no voxel nearby" : v.obstacle_where.c_str(),
+                scenario.settings.obstacle_margin);
   std::printf("  largest |tau| / effort  %.3f (%s)\n", v.max_torque_ratio, v.torque_where.c_str());
   std::printf("  waypoint pose error     %.2e m, %.2e rad\n", v.terminal_position_error,
               v.terminal_orientation_error);

@@ -19,6 +19,7 @@
 #include "tandem/dynamics/hybrid_dynamics.hpp"
 #include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
+#include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/pose_error.hpp"
 
 namespace tandem::planner {
@@ -38,7 +39,9 @@ using Ipopt::Number;
 // rows, rigid, or 1 distance row, paper, then 3 orientation rows) at knots 1..K, then the sphere
 // pairs (11), self and inter-robot, of the active set: (knot, pair) rows, knots 1..K (knot 0 is the
 // fixed start). solve_ocp screens the pairs: only those close along the current trajectory enter,
-// and pairs found close after a solve are added before solving again.
+// and pairs found close after a solve are added before solving again. With an obstacle map, the
+// candidates after the sphere pairs are the robots' spheres against the occupied space (candidate
+// pairs_.size() + s for obstacle_spheres_[s]), in the same rows and screened alike.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
@@ -109,6 +112,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
                 for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
                   pairs_.push_back(
                       {static_cast<int>(ra), static_cast<int>(rb), {&A, sa}, {&B, sb}});
+    // ---- obstacles (OcpProblem::obstacles) ----
+    if (problem.obstacles) {
+      obstacles_ = problem.obstacles;
+      obstacle_spheres_ = obstacle_spheres(problem);
+      obstacle_excluded_ = obstacle_exclusions(*obstacles_, self_filter(problem));
+    }
+    // ---- end obstacles ----
     grasp_row0_ = defect_rows_ + pose_rows_;
     for (const Grasp& grasp : problem.grasps)
       for (size_t h = 1; h < grasp.holders.size(); ++h) {
@@ -188,8 +198,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       if (!set_knot(x, k)) break;
       for (size_t p = 0; p < pairs_.size(); ++p)
         if (distance(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
+      // ---- obstacles: by their distance beyond obstacle_margin ----
+      for (size_t s = 0; s < obstacle_spheres_.size(); ++s)
+        if (obstacle_distance(obstacle_spheres_[s]) - settings_.obstacle_margin <
+            threshold - settings_.collision_margin)
+          rows.push_back({k, static_cast<int>(pairs_.size() + s)});
+      // ---- end obstacles ----
     }
     return rows;
+  }
+
+  /// How many of `rows` are obstacle rows.
+  int obstacle_rows(const std::vector<CollisionRow>& rows) const {
+    return static_cast<int>(std::count_if(
+        rows.begin(), rows.end(), [this](const CollisionRow& r) { return is_obstacle(r); }));
   }
 
   /// The initial guess (see get_starting_point) as a vector.
@@ -235,6 +257,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     internal::set_shared_bounds(
         settings_, K_, [this](int k) { return h_index(k); }, targets_, collision_row0_, m_, x_l,
         x_u, g_l, g_u);
+    for (size_t i = 0; i < active_.size(); ++i)  // obstacles
+      if (is_obstacle(active_[i]))
+        g_l[collision_row0_ + static_cast<int>(i)] = settings_.obstacle_margin;
     for (int k = 0; hs_ && k < K_; ++k)
       for (size_t r = 0; r < robots_.size(); ++r)
         for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
@@ -377,7 +402,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int i = 0; i < l.rows; ++i) g[link_row(k, l) + i] = l.value[i];
       }
     }
-    return for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); });
+    if (!for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); }))
+      return false;
+    return for_each_obstacle_row(
+        x, [&](int row, const ObstacleSphere& s) { g[row] = obstacle_distance(s); });
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
@@ -435,7 +463,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
-    return for_each_collision_pair(x, [&](int, const Pair& p) {
+    const bool pairs_ok = for_each_collision_pair(x, [&](int, const Pair& p) {
       distance(p);  // gradients into gradient_[p.ra] (and gradient_[p.rb])
       for (int r : {p.ra, p.rb}) {
         for (Eigen::Index j = 0; j < gradient_[static_cast<size_t>(r)].size(); ++j)
@@ -443,6 +471,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         if (p.ra == p.rb) break;
       }
     });
+    return pairs_ok && for_each_obstacle_row(x, [&](int, const ObstacleSphere& s) {
+             obstacle_distance(s);  // gradient into gradient_[s.robot]
+             const Eigen::VectorXd& grad = gradient_[static_cast<size_t>(s.robot)];
+             for (Eigen::Index j = 0; j < grad.size(); ++j) values[e++] = grad[j];
+           });
   }
 
   // Entries in the order of build_hessian_structure; repeated entries are summed by Ipopt.
@@ -508,9 +541,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (GraspLink& l : links_) add_link_hessian(l, lambda + link_row(k, l));
       while (next < active_.size() && active_[next].knot < k) ++next;
       for (; next < active_.size() && active_[next].knot == k; ++next) {
-        const Pair& pair = pairs_[static_cast<size_t>(active_[next].pair)];
         const double weight = lambda[collision_row0_ + static_cast<int>(next)];
         if (weight == 0.0) continue;
+        if (is_obstacle(active_[next])) {
+          add_obstacle_hessian(obstacle_sphere(active_[next]), weight);
+          continue;
+        }
+        const Pair& pair = pairs_[static_cast<size_t>(active_[next].pair)];
         const auto ra = static_cast<size_t>(pair.ra), rb = static_cast<size_t>(pair.rb);
         if (ra == rb)
           dynamics::add_sphere_distance_hessian(*robots_[ra].robot->model, ws_[ra], pair.a, pair.b,
@@ -599,6 +636,22 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         << settings_.collision_margin << " m)";
       return s.str();
     }
+    // ---- obstacles: the self filter removed what the start spheres touch, so only a margin
+    // wider than the filter can be violated here ----
+    for (const ObstacleSphere& o : obstacle_spheres_) {
+      const double d = obstacle_distance(o);
+      if (d >= settings_.obstacle_margin - 1e-9) continue;
+      const Eigen::Vector3d& c = obstacle_query_.closest;
+      std::ostringstream s;
+      s << "the start is within the obstacle margin: robot '"
+        << robots_[static_cast<size_t>(o.robot)].robot->name << "' sphere " << o.sphere.index
+        << " of group '" << o.sphere.group->name << "' is " << d
+        << " m from the occupied voxel at (" << c.x() << ", " << c.y() << ", " << c.z() << ") of "
+        << obstacles_->source() << " (obstacle_margin " << settings_.obstacle_margin
+        << " m, the map's self_filter " << obstacles_->options().self_filter << " m)";
+      return s.str();
+    }
+    // ---- end obstacles ----
     return "";
   }
 
@@ -786,6 +839,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool for_each_collision_pair(const Number* x, F f) {
     int knot = -1;
     for (size_t i = 0; i < active_.size(); ++i) {
+      if (is_obstacle(active_[i])) continue;  // for_each_obstacle_row
       if (active_[i].knot != knot) {
         knot = active_[i].knot;
         if (!set_knot(x, knot)) return false;
@@ -794,6 +848,59 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
     return true;
   }
+
+  // ---- obstacles ----
+  bool is_obstacle(const CollisionRow& row) const {
+    return row.pair >= static_cast<int>(pairs_.size());
+  }
+  const ObstacleSphere& obstacle_sphere(const CollisionRow& row) const {
+    return obstacle_spheres_[static_cast<size_t>(row.pair) - pairs_.size()];
+  }
+
+  // As for_each_collision_pair, for the obstacle rows: f(row, sphere).
+  template <typename F>
+  bool for_each_obstacle_row(const Number* x, F f) {
+    int knot = -1;
+    for (size_t i = 0; i < active_.size(); ++i) {
+      if (!is_obstacle(active_[i])) continue;
+      if (active_[i].knot != knot) {
+        knot = active_[i].knot;
+        if (!set_knot(x, knot)) return false;
+      }
+      f(collision_row0_ + static_cast<int>(i), obstacle_sphere(active_[i]));
+    }
+    return true;
+  }
+
+  // Distance from sphere s's surface to the occupied space with the robots placed at the current
+  // knot, exact up to obstacle_margin + screening_distance (the farthest any screening looks)
+  // and constant beyond; the gradient into gradient_[s.robot], the query into obstacle_query_.
+  double obstacle_distance(const ObstacleSphere& s) {
+    const auto r = static_cast<size_t>(s.robot);
+    const auto& model = *robots_[r].robot->model;
+    const dynamics::Sphere& sphere = s.sphere.sphere();
+    obstacles_->distance(dynamics::sphere_center(model, ws_[r], s.sphere),
+                         sphere.radius + settings_.obstacle_margin + settings_.screening_distance,
+                         obstacle_query_, obstacle_excluded_);
+    dynamics::point_jacobian(model, ws_[r], s.sphere.group->frame, sphere.center, ws_[r].Jp_a);
+    gradient_[r].noalias() = ws_[r].Jp_a.transpose() * obstacle_query_.gradient;
+    return obstacle_query_.distance - sphere.radius;
+  }
+
+  // weight * d^2 / dq^2 of obstacle_distance(s) into its robot's block: J^T phi'' J + phi' . c''
+  // for phi the distance of the centre c(q) (J its point Jacobian).
+  void add_obstacle_hessian(const ObstacleSphere& s, double weight) {
+    obstacle_distance(s);  // the query and J in Jp_a
+    const auto r = static_cast<size_t>(s.robot);
+    dynamics::Workspace& ws = ws_[r];
+    const Eigen::Matrix3d W = weight * obstacle_query_.hessian;
+    ws.Jp_b.noalias() = W * ws.Jp_a;
+    block_hessian_[r].noalias() += ws.Jp_a.transpose() * ws.Jp_b;
+    dynamics::add_point_hessian(*robots_[r].robot->model, ws, s.sphere.group->frame,
+                                s.sphere.sphere().center, weight * obstacle_query_.gradient,
+                                block_hessian_[r]);
+  }
+  // ---- end obstacles ----
 
   // Pose errors of every target at its knot into errors_; false on a non-finite iterate.
   bool target_errors(const Number* x) {
@@ -951,12 +1058,19 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
             if (l.ri == l.rj) break;
           }
     for (size_t i = 0; i < active_.size(); ++i) {
+      if (is_obstacle(active_[i])) continue;  // below
       const Pair& pair = pairs_[static_cast<size_t>(active_[i].pair)];
       for (int r : {pair.ra, pair.rb}) {
         for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
           add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, r, j));
         if (pair.ra == pair.rb) break;
       }
+    }
+    for (size_t i = 0; i < active_.size(); ++i) {  // obstacles: one sphere's robot at the knot
+      if (!is_obstacle(active_[i])) continue;
+      const int r = obstacle_sphere(active_[i]).robot;
+      for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
+        add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, r, j));
     }
   }
 
@@ -1050,6 +1164,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
+  // ---- obstacles ----
+  std::shared_ptr<const ObstacleMap> obstacles_;
+  std::vector<ObstacleSphere> obstacle_spheres_;  ///< candidates pairs_.size() + s
+  std::vector<std::uint8_t> obstacle_excluded_;   ///< voxels of the robots and workpieces
+  ObstacleDistance obstacle_query_;               ///< scratch
+  // ---- end obstacles ----
 };
 
 // Empty when the robot's start and targets make a problem; otherwise what is wrong, in words.
@@ -1396,6 +1516,7 @@ OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {
   solution.ipopt_status = static_cast<int>(status);
   solution.iterations = iterations;
   solution.collision_rows = static_cast<int>(active.size());
+  solution.obstacle_rows = nlp->obstacle_rows(active);
   solution.screening_rounds = rounds + 1;
   const bool ok = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   solution.status = ok ? OcpStatus::kSolved : OcpStatus::kSolverFailed;

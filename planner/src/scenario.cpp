@@ -4,6 +4,7 @@
 
 #include "tandem/description/yaml.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -96,7 +97,7 @@ Grasp load_grasp(const YamlField& field, const OcpProblem& problem) {
 void load_settings(const YamlField& f, OcpSettings& s) {
   f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
                 "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
-                "self_collision", "collision_margin", "screening_distance"});
+                "self_collision", "collision_margin", "screening_distance", "obstacle_margin"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -137,13 +138,28 @@ void load_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("self_collision")) s.self_collision = v->as_bool();
   if (auto v = f.optional("collision_margin")) s.collision_margin = v->as_double(0.0, 1.0);
   if (auto v = f.optional("screening_distance")) s.screening_distance = v->as_double(0.0, 1e9);
+  if (auto v = f.optional("obstacle_margin")) s.obstacle_margin = v->as_double(0.0, 1.0);
+}
+
+// map: an OctoMap file (.bt or .ot, relative to the scenario), floor (m), self_filter (m).
+std::shared_ptr<const ObstacleMap> load_obstacles(const YamlField& f, const std::string& file) {
+  f.allow_keys({"map", "floor", "self_filter"});
+  ObstacleMapOptions options;
+  if (auto v = f.optional("floor")) options.floor = v->as_double(-1e3, 1e3);
+  if (auto v = f.optional("self_filter")) options.self_filter = v->as_double(0.0, 1.0);
+  const YamlField map = f["map"];
+  try {
+    return load_obstacle_map(relative_to(file, map.as_string()), options);
+  } catch (const Error& e) {
+    map.fail(e.what());
+  }
 }
 
 }  // namespace
 
 Scenario load_scenario(const std::string& file) {
   const YamlField root = YamlField::load_file(file);
-  root.allow_keys({"name", "robots", "grasps", "ocp"});
+  root.allow_keys({"name", "robots", "grasps", "obstacles", "ocp"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = root["name"].as_string();
@@ -179,6 +195,8 @@ Scenario load_scenario(const std::string& file) {
   if (const auto grasps = root.optional("grasps"))
     for (size_t g = 0; g < grasps->size(); ++g)
       scenario.problem.grasps.push_back(load_grasp(grasps->at(g), scenario.problem));
+  if (const auto obstacles = root.optional("obstacles"))
+    scenario.problem.obstacles = load_obstacles(*obstacles, file);
   if (const auto ocp = root.optional("ocp")) load_settings(*ocp, scenario.settings);
   return scenario;
 }

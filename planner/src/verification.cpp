@@ -1,5 +1,7 @@
 #include "tandem/planner/verification.hpp"
 
+#include <octomap/OcTree.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -7,6 +9,7 @@
 #include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
+#include "tandem/planner/obstacle_filter.hpp"
 
 namespace tandem::planner {
 
@@ -50,6 +53,59 @@ std::string at_time(const std::string& what, double t) {
   s << what << " at t = " << t << " s";
   return s.str();
 }
+
+// Robot r's spheres (placed in ws) against the octree's occupied leaves near them: each leaf's
+// box, or for a pruned leaf that reaches below the floor or into the self filter, its voxels.
+void check_obstacles(const ObstacleMap& map, const SelfFilter& filter,
+                     const std::vector<ObstacleSphere>& spheres, const OcpRobot& robot, int r,
+                     const dynamics::Workspace& ws, double t, Verification& v) {
+  const octomap::OcTree& tree = map.octree();
+  const double res = map.resolution(), floor = map.options().floor;
+  for (const ObstacleSphere& s : spheres) {
+    if (s.robot != r) continue;
+    const Eigen::Vector3d c = dynamics::sphere_center(*robot.robot->model, ws, s.sphere);
+    const double radius = s.sphere.sphere().radius, reach = radius + kObstacleReach;
+    double best2 = reach * reach;
+    Eigen::Vector3d nearest = c;
+    auto test = [&](const Eigen::Vector3d& lo, double edge, bool whole) {
+      const double d2 = box_distance_squared(c, lo, edge);
+      if (d2 >= best2) return;
+      if (!whole && (lo.z() + edge <= floor + 1e-9 * res || filter.excludes(lo, edge))) return;
+      best2 = d2;
+      nearest = c.cwiseMax(lo).cwiseMin((lo.array() + edge).matrix());
+    };
+    const octomap::point3d bmin(static_cast<float>(c.x() - reach),
+                                static_cast<float>(c.y() - reach),
+                                static_cast<float>(c.z() - reach));
+    const octomap::point3d bmax(static_cast<float>(c.x() + reach),
+                                static_cast<float>(c.y() + reach),
+                                static_cast<float>(c.z() + reach));
+    for (auto it = tree.begin_leafs_bbx(bmin, bmax), end = tree.end_leafs_bbx(); it != end; ++it) {
+      if (!tree.isNodeOccupied(*it)) continue;
+      const double size = it.getSize();
+      const Eigen::Vector3d lo(it.getX() - 0.5 * size, it.getY() - 0.5 * size,
+                               it.getZ() - 0.5 * size);
+      if (box_distance_squared(c, lo, size) >= best2) continue;
+      const bool whole = lo.z() > floor && !filter.excludes(lo, size);
+      const int side = static_cast<int>(std::lround(size / res));
+      if (whole || side == 1) {
+        test(lo, size, whole);
+        continue;
+      }
+      for (int z = 0; z < side; ++z)
+        for (int y = 0; y < side; ++y)
+          for (int x = 0; x < side; ++x) test(lo + res * Eigen::Vector3d(x, y, z), res, false);
+    }
+    const double clearance = std::sqrt(best2) - radius;
+    if (clearance < v.min_obstacle_clearance && best2 < reach * reach) {
+      v.min_obstacle_clearance = clearance;
+      std::ostringstream where;
+      where << robot.robot->name << " " << s.sphere.group->name << " and the voxel at ("
+            << nearest.x() << ", " << nearest.y() << ", " << nearest.z() << ")";
+      v.obstacle_where = at_time(where.str(), t);
+    }
+  }
+}
 }  // namespace
 
 Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample) {
@@ -60,6 +116,9 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
   v.max_payload = std::numeric_limits<double>::infinity();
   const int samples = static_cast<int>(solution.times.size() - 1) * resample;
   v.samples = samples + 1;
+  const SelfFilter filter = self_filter(problem);
+  const std::vector<ObstacleSphere> spheres =
+      problem.obstacles ? obstacle_spheres(problem) : std::vector<ObstacleSphere>{};
   for (size_t r = 0; r < robots.size(); ++r) {
     const auto& robot = *robots[r].robot;
     const auto& model = *robot.model;
@@ -151,6 +210,9 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
             }
           }
       }
+      if (problem.obstacles)
+        check_obstacles(*problem.obstacles, filter, spheres, robots[r], static_cast<int>(r), ws, t,
+                        v);
     }
     // Each target at the knot that ends its phase.
     const auto phases = std::max<Eigen::Index>(1, solution.phase_durations.size());

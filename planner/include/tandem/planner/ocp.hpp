@@ -17,6 +17,8 @@
 
 namespace tandem::planner {
 
+class ObstacleMap;  // obstacle_map.hpp
+
 enum class Cost {
   kTime,           ///< J1 = t_f
   kTimeAndEffort,  ///< J2 = t_f + integral of u^T Q u, Q = effort_weight * I
@@ -60,6 +62,11 @@ struct Grasp {
 struct OcpProblem {
   std::vector<OcpRobot> robots;
   std::vector<Grasp> grasps;
+  /// Occupied space (OctoMap) that every robot's self-collision spheres keep
+  /// OcpSettings::obstacle_margin from at every knot after the start; none when null. Voxels the
+  /// robots and their workpieces occupy at the start are not obstacles (obstacle_filter.hpp).
+  std::shared_ptr<const ObstacleMap> obstacles =
+      nullptr;  // initialised: {robots, grasps} stays valid
 };
 
 /// The pose of grasp holder `holder` (>= 1) in the first holder's TCP frame with every robot at
@@ -129,8 +136,12 @@ struct OcpSettings {
   /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
   /// more times. The answer is the full problem's: every pair stays constrained where it could
   /// become active.
+  /// Obstacle rows (a sphere against the occupied space at a knot) are screened alike, by their
+  /// distance beyond obstacle_margin against this distance beyond collision_margin.
   double screening_distance = 0.15;
   int max_screening_rounds = 5;
+  /// m, the least distance between robot spheres and occupied voxels (OcpProblem::obstacles).
+  double obstacle_margin = 0.02;
 };
 
 enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
@@ -142,6 +153,7 @@ struct OcpSolution {
   int ipopt_status = 0;                              ///< Ipopt's ApplicationReturnStatus
   int iterations = 0;               ///< Ipopt iterations, summed over the screening rounds
   int collision_rows = 0;           ///< collision constraints in the last round
+  int obstacle_rows = 0;            ///< of those, spheres against the obstacle map
   int screening_rounds = 0;         ///< solves run
   double solve_time = 0.0;          ///< s, wall clock of Ipopt
   double t_opt = 0.0;               ///< s, the sum of the phase durations

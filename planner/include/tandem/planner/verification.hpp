@@ -3,6 +3,7 @@
 // (default 10x finer than the grid) with the interpolants of the transcription, and the worst
 // violation of every constraint family is reported with where it happens, together with the
 // joint torques that the motion needs (RNEA) against the URDF effort limits.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,14 @@ struct Verification {
   double min_collision_distance = 0;  ///< smallest sphere-surface distance, m: self pairs of
                                       ///< each robot and inter-robot pairs
   std::string collision_where;        ///< "robot_a wrist/platform at t = 0.20 s"
-  double max_torque_ratio = 0.0;      ///< max |tau| / effort limit over joints and samples, the
-                                      ///< workpieces' weight included
+  /// Obstacles (OcpProblem::obstacles): the least distance between a robot's self-collision
+  /// sphere and an occupied leaf of the octree itself (at the map's resolution; the floor and the
+  /// robots' own voxels at the start left out, as in the OCP), m; +infinity without a map, or when
+  /// no voxel comes within kObstacleReach of a sphere.
+  double min_obstacle_clearance = std::numeric_limits<double>::infinity();
+  std::string obstacle_where;     ///< "robot_a wrist and the voxel at (1.2, 0.4, 0.8) at t = 0.4 s"
+  double max_torque_ratio = 0.0;  ///< max |tau| / effort limit over joints and samples, the
+                                  ///< workpieces' weight included
   std::string torque_where;
   /// Largest workpiece mass (kg) the motion could carry within the effort limits, its weight
   /// shared equally by the holders of a grasp, or without grasps by each robot's TCPs (the
@@ -39,6 +46,9 @@ struct Verification {
   std::string grasp_where;
   int samples = 0;  ///< time samples checked
 };
+
+/// m beyond a sphere's surface within which verification looks for occupied voxels.
+inline constexpr double kObstacleReach = 0.3;
 
 /// Verifies `solution` of the problem `robots` at `resample` points per interval.
 Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample = 10);
