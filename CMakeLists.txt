@@ -39,6 +39,7 @@ add_subdirectory(description)
 add_subdirectory(planner)
 add_subdirectory(sim)
 add_subdirectory(apps)
+add_subdirectory(tools)
 
 if(TANDEM_BUILD_TESTS)
   add_subdirectory(test)

@@ -14,3 +14,9 @@ option(TANDEM_BENCH_PINOCCHIO "Build bench_pinocchio against the pin wheel's C++
 if(TANDEM_BENCH_PINOCCHIO)
   add_subdirectory(pinocchio)
 endif()
+
+# Obstacle maps in the OCP: solve time with the room map, map build and NLP evaluation by map
+# size (a table printer; figures in bench/README.md).
+add_executable(bench_obstacles bench_obstacles.cpp)
+target_link_libraries(bench_obstacles PRIVATE tandem::planner tandem::warnings)
+target_compile_definitions(bench_obstacles PRIVATE TANDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

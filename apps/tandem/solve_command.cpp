@@ -216,6 +216,18 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   }
   std::fprintf(f, "],\"grasps\":");
   write_grasps(f, scenario.problem);
+  if (const auto& map = scenario.problem.obstacles) {
+    // The map by its source and the numbers that make its voxels obstacles.
+    std::fprintf(f, ",\"obstacles\":{\"map\":");
+    json::string(f, map->source());
+    std::fprintf(f, ",\"resolution\":");
+    json::number(f, map->resolution());
+    std::fprintf(f, ",\"floor\":");
+    json::number(f, map->options().floor);
+    std::fprintf(f, ",\"self_filter\":");
+    json::number(f, map->options().self_filter);
+    std::fprintf(f, ",\"occupied_voxels\":%zu}", map->size());
+  }
   if (s.guess) {
     std::fprintf(f, ",\"initial_guess\":{\"phase_durations\":");
     json::vector(f, s.guess->phase_durations);

@@ -16,16 +16,8 @@ std::vector<ObstacleSphere> obstacle_spheres(const OcpProblem& problem) {
   return spheres;
 }
 
-bool SelfFilter::excludes(const Eigen::Vector3d& voxel_min, double edge) const {
-  for (const auto& [center, radius] : balls)
-    if (box_distance_squared(center, voxel_min, edge) <= radius * radius) return true;
-  return false;
-}
-
-SelfFilter self_filter(const OcpProblem& problem) {
+SelfFilter self_filter(const OcpProblem& problem, double pad) {
   SelfFilter filter;
-  if (!problem.obstacles) return filter;
-  const double pad = problem.obstacles->options().self_filter;
   std::vector<dynamics::Workspace> ws;
   for (const auto& r : problem.robots) {
     ws.emplace_back(*r.robot->model);
@@ -41,22 +33,15 @@ SelfFilter self_filter(const OcpProblem& problem) {
     const auto r = static_cast<size_t>(h.robot);
     return dynamics::frame_placement(*problem.robots[r].robot->model, ws[r], h.frame).p;
   };
-  const double step = 0.5 * std::max(1e-3, std::min(problem.obstacles->resolution(), pad));
+  const double step = 0.25 * std::max(1e-3, pad);
   for (const Grasp& grasp : problem.grasps)
-    for (size_t h = 1; h < grasp.holders.size(); ++h) {
+    for (size_t h = 1; pad > 0.0 && h < grasp.holders.size(); ++h) {
       const Eigen::Vector3d a = tcp(grasp.holders.front()), b = tcp(grasp.holders[h]);
       const int n = static_cast<int>(std::ceil((b - a).norm() / step));
       for (int i = 0; i <= n; ++i)
         filter.balls.push_back({a + (b - a) * (n ? static_cast<double>(i) / n : 0.0), pad});
     }
   return filter;
-}
-
-std::vector<std::uint8_t> obstacle_exclusions(const ObstacleMap& map, const SelfFilter& filter) {
-  std::vector<std::uint8_t> excluded(map.size(), 0);
-  for (const auto& [center, radius] : filter.balls)
-    map.for_each_voxel_near(center, radius, [&](std::uint32_t i) { excluded[i] = 1; });
-  return excluded;
 }
 
 }  // namespace tandem::planner

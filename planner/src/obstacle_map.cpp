@@ -3,12 +3,14 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 
 #include "tandem/dynamics/error.hpp"
 
@@ -175,218 +177,253 @@ std::unique_ptr<octomap::OcTree> read_tree(std::string_view bytes, const std::st
   return tree;
 }
 
-std::int64_t floor_div(std::int64_t a, std::int64_t b) {
-  return a >= 0 ? a / b : -((-a + b - 1) / b);
+struct Cell {
+  int x, y, z;
+};
+
+// Disjoint boxes whose union is the cells: runs along x, merged along y into rectangles of equal
+// runs, merged along z into boxes of equal rectangles (greedy, not minimal: walls and slabs come
+// out whole). Boxes in cell units, inclusive.
+std::vector<std::array<int, 6>> merge_cells(std::vector<Cell>& cells) {
+  std::sort(cells.begin(), cells.end(), [](const Cell& a, const Cell& b) {
+    return std::tie(a.z, a.y, a.x) < std::tie(b.z, b.y, b.x);
+  });
+  struct Run {
+    int x0, x1, y0, y1, z0, z1;
+  };
+  std::vector<Run> runs;
+  for (const Cell& c : cells) {
+    if (!runs.empty() && runs.back().z0 == c.z && runs.back().y0 == c.y &&
+        runs.back().x1 + 1 == c.x)
+      ++runs.back().x1;
+    else
+      runs.push_back({c.x, c.x, c.y, c.y, c.z, c.z});
+  }
+  auto merge = [](std::vector<Run>& in, auto key, auto next, auto extend) {
+    std::sort(in.begin(), in.end(), [&](const Run& a, const Run& b) { return key(a) < key(b); });
+    std::vector<Run> out;
+    for (const Run& r : in) {
+      if (!out.empty() && next(out.back(), r))
+        extend(out.back(), r);
+      else
+        out.push_back(r);
+    }
+    in = std::move(out);
+  };
+  merge(
+      runs, [](const Run& r) { return std::tie(r.z0, r.x0, r.x1, r.y0); },
+      [](const Run& a, const Run& b) {
+        return a.z0 == b.z0 && a.x0 == b.x0 && a.x1 == b.x1 && a.y1 + 1 == b.y0;
+      },
+      [](Run& a, const Run& b) { a.y1 = b.y1; });
+  merge(
+      runs, [](const Run& r) { return std::tie(r.x0, r.x1, r.y0, r.y1, r.z0); },
+      [](const Run& a, const Run& b) {
+        return a.x0 == b.x0 && a.x1 == b.x1 && a.y0 == b.y0 && a.y1 == b.y1 && a.z1 + 1 == b.z0;
+      },
+      [](Run& a, const Run& b) { a.z1 = b.z1; });
+  std::vector<std::array<int, 6>> boxes;
+  boxes.reserve(runs.size());
+  for (const Run& r : runs) boxes.push_back({r.x0, r.y0, r.z0, r.x1, r.y1, r.z1});
+  return boxes;
 }
 
 }  // namespace
 
+bool SelfFilter::excludes(const Eigen::Vector3d& voxel_min, double edge) const {
+  const Eigen::Vector3d size = Eigen::Vector3d::Constant(edge);
+  for (const auto& [center, radius] : balls)
+    if (box_distance_squared(center, voxel_min, size) <= radius * radius) return true;
+  return false;
+}
+
+void box_signed_distance(const ObstacleBox& box, const Eigen::Vector3d& p, ObstacleDistance& out) {
+  out.closest = p.cwiseMax(box.lo).cwiseMin(box.hi);
+  const Eigen::Vector3d e = p - out.closest;
+  const double d = e.norm();
+  if (d > 1e-12) {
+    out.distance = d;
+    out.gradient = e / d;
+    out.hessian.setZero();
+    for (int a = 0; a < 3; ++a) out.hessian(a, a) = e[a] != 0.0 ? 1.0 : 0.0;
+    out.hessian -= out.gradient * out.gradient.transpose();
+    out.hessian /= d;
+    return;
+  }
+  double depth = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a)
+    for (const double sign : {-1.0, 1.0}) {
+      const double to_face = sign < 0 ? p[a] - box.lo[a] : box.hi[a] - p[a];
+      if (to_face < depth) {
+        depth = to_face;
+        out.gradient.setZero();
+        out.gradient[a] = sign;
+        out.closest = p;
+        out.closest[a] = sign < 0 ? box.lo[a] : box.hi[a];
+      }
+    }
+  out.distance = -depth;
+  out.hessian.setZero();
+}
+
 ObstacleMap::ObstacleMap(std::unique_ptr<octomap::OcTree> tree, const ObstacleMapOptions& options,
-                         std::string source)
-    : tree_(std::move(tree)), options_(options), source_(std::move(source)) {
+                         std::string source, SelfFilter filter)
+    : tree_(std::move(tree)),
+      options_(options),
+      source_(std::move(source)),
+      filter_(std::move(filter)) {
   resolution_ = tree_->getResolution();
   if (!(options_.self_filter >= 0.0) || !std::isfinite(options_.floor))
     throw Error(source_ + ": the obstacle options' floor must be finite, self_filter >= 0");
-  // Voxels per bucket edge: about 0.1 m, a whole number of voxels so every voxel lies in one.
-  const auto per_bucket = std::max<std::int64_t>(1, std::llround(0.1 / resolution_));
-  bucket_ = static_cast<double>(per_bucket) * resolution_;
+  const double floor = options_.floor + 1e-9 * resolution_;
   // Count first: a pruned node of 2^k voxels a side expands to 8^k of them.
   std::size_t count = 0;
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
-    if (!tree_->isNodeOccupied(*it)) continue;
-    const double top = it.getZ() + 0.5 * it.getSize();
-    if (top <= options_.floor + 1e-9 * resolution_) continue;
+    if (!tree_->isNodeOccupied(*it) || it.getZ() + 0.5 * it.getSize() <= floor) continue;
     const std::size_t side = std::size_t{1} << (kTreeDepth - static_cast<int>(it.getDepth()));
     count += side * side * side;
     if (count > options_.max_voxels)
       throw Error(source_ + ": the map holds more than " + std::to_string(options_.max_voxels) +
                   " occupied voxels at its finest resolution (the limit)");
   }
-  std::vector<Eigen::Array3i> cells;
+  // The filter's bounding box rejects most voxels before the balls are tried.
+  Eigen::Vector3d filter_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d filter_hi = -filter_lo;
+  for (const auto& [center, radius] : filter_.balls) {
+    filter_lo = filter_lo.cwiseMin(center - Eigen::Vector3d::Constant(radius));
+    filter_hi = filter_hi.cwiseMax(center + Eigen::Vector3d::Constant(radius));
+  }
+  std::vector<Cell> cells;
   cells.reserve(count);
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
     if (!tree_->isNodeOccupied(*it)) continue;
     const int side = 1 << (kTreeDepth - static_cast<int>(it.getDepth()));
     const double half = 0.5 * it.getSize();
-    const Eigen::Array3i lo(static_cast<int>(std::lround((it.getX() - half) / resolution_)),
-                            static_cast<int>(std::lround((it.getY() - half) / resolution_)),
-                            static_cast<int>(std::lround((it.getZ() - half) / resolution_)));
-    for (int z = 0; z < side; ++z) {
-      if ((lo[2] + z + 1) * resolution_ <= options_.floor + 1e-9 * resolution_) continue;
-      for (int y = 0; y < side; ++y)
-        for (int x = 0; x < side; ++x) cells.push_back(lo + Eigen::Array3i(x, y, z));
+    const int x0 = static_cast<int>(std::lround((it.getX() - half) / resolution_));
+    const int y0 = static_cast<int>(std::lround((it.getY() - half) / resolution_));
+    const int z0 = static_cast<int>(std::lround((it.getZ() - half) / resolution_));
+    for (int z = z0; z < z0 + side; ++z) {
+      if ((z + 1) * resolution_ <= floor) continue;
+      for (int y = y0; y < y0 + side; ++y)
+        for (int x = x0; x < x0 + side; ++x) {
+          const Eigen::Vector3d lo = Eigen::Vector3d(x, y, z) * resolution_;
+          const bool near_filter = (lo.array() <= filter_hi.array()).all() &&
+                                   (lo.array() + resolution_ >= filter_lo.array()).all();
+          if (near_filter && filter_.excludes(lo, resolution_)) continue;
+          cells.push_back({x, y, z});
+        }
     }
   }
+  voxels_ = cells.size();
   if (cells.empty()) return;
-  Eigen::Array3i lo = cells.front(), hi = cells.front();
-  for (const auto& c : cells) {
-    lo = lo.min(c);
-    hi = hi.max(c);
+  for (const auto& b : merge_cells(cells))
+    boxes_.push_back({Eigen::Vector3d(b[0], b[1], b[2]) * resolution_,
+                      Eigen::Vector3d(b[3] + 1, b[4] + 1, b[5] + 1) * resolution_});
+  // Buckets over the boxes' bounding box, each listing the boxes that overlap it.
+  bucket_ = std::max(0.2, resolution_);
+  Eigen::Vector3d lo = boxes_.front().lo, hi = boxes_.front().hi;
+  for (const auto& b : boxes_) {
+    lo = lo.cwiseMin(b.lo);
+    hi = hi.cwiseMax(b.hi);
   }
-  Eigen::Array3i first;
+  origin_ = (lo / bucket_).array().floor().matrix() * bucket_;
   std::size_t buckets = 1;
   for (int a = 0; a < 3; ++a) {
-    first[a] = static_cast<int>(floor_div(lo[a], per_bucket));
-    dims_[a] = static_cast<int>(floor_div(hi[a], per_bucket)) - first[a] + 1;
+    dims_[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - origin_[a]) / bucket_)));
     buckets *= static_cast<std::size_t>(dims_[a]);
   }
   if (buckets > options_.max_buckets) {
     std::ostringstream s;
-    s << source_ << ": the occupied voxels span " << dims_[0] * bucket_ << " x "
-      << dims_[1] * bucket_ << " x " << dims_[2] * bucket_ << " m, " << buckets << " buckets of "
-      << bucket_ << " m (the limit is " << options_.max_buckets << ")";
+    s << source_ << ": the occupied voxels span " << hi.x() - lo.x() << " x " << hi.y() - lo.y()
+      << " x " << hi.z() - lo.z() << " m, " << buckets << " buckets of " << bucket_
+      << " m (the limit is " << options_.max_buckets << ")";
     throw Error(s.str());
   }
-  origin_ = first.cast<double>() * bucket_;
-  // Voxels sorted by bucket (a counting sort), each bucket a range.
-  std::vector<std::uint32_t> of(cells.size());
-  bucket_start_.assign(buckets + 1, 0);
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    Eigen::Array3i b;
-    for (int a = 0; a < 3; ++a)
-      b[a] = static_cast<int>(floor_div(cells[i][a], per_bucket)) - first[a];
-    of[i] = static_cast<std::uint32_t>(bucket_index(b[0], b[1], b[2]));
-    ++bucket_start_[of[i] + 1];
-  }
-  for (std::size_t b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
-  voxel_min_.resize(cells.size());
-  std::vector<std::uint32_t> fill(bucket_start_.begin(), bucket_start_.end() - 1);
-  for (std::size_t i = 0; i < cells.size(); ++i)
-    voxel_min_[fill[of[i]]++] = cells[i].cast<double>() * resolution_;
-  // Chebyshev distance transform of the occupied buckets: two chamfer passes over the 26
-  // neighbours, exact for this metric.
-  clearance_.assign(buckets, 255);
-  for (std::size_t b = 0; b < buckets; ++b)
-    if (bucket_start_[b + 1] > bucket_start_[b]) clearance_[b] = 0;
-  auto pass = [&](int sign) {
-    const int n = static_cast<int>(buckets);
-    for (int step = 0; step < n; ++step) {
-      const int b = sign > 0 ? step : n - 1 - step;
-      const int x = b % dims_[0], y = (b / dims_[0]) % dims_[1], z = b / (dims_[0] * dims_[1]);
-      int best = clearance_[static_cast<std::size_t>(b)];
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            // Only neighbours this pass has already visited.
-            const int order = (dz * 3 + dy) * 3 + dx;
-            if (sign * order >= 0) continue;
-            const int nx = x + dx, ny = y + dy, nz = z + dz;
-            if (nx < 0 || ny < 0 || nz < 0 || nx >= dims_[0] || ny >= dims_[1] || nz >= dims_[2])
-              continue;
-            best = std::min(best, clearance_[bucket_index(nx, ny, nz)] + 1);
-          }
-      clearance_[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(std::min(best, 255));
+  auto range = [&](const ObstacleBox& b, Eigen::Array3i& first, Eigen::Array3i& last) {
+    for (int a = 0; a < 3; ++a) {
+      first[a] = std::clamp(static_cast<int>(std::floor((b.lo[a] - origin_[a]) / bucket_)), 0,
+                            dims_[a] - 1);
+      last[a] = std::clamp(static_cast<int>(std::ceil((b.hi[a] - origin_[a]) / bucket_)) - 1,
+                           first[a], dims_[a] - 1);
     }
   };
-  pass(1);
-  pass(-1);
+  auto index = [&](int x, int y, int z) {
+    return (static_cast<std::size_t>(z) * static_cast<std::size_t>(dims_[1]) +
+            static_cast<std::size_t>(y)) *
+               static_cast<std::size_t>(dims_[0]) +
+           static_cast<std::size_t>(x);
+  };
+  bucket_start_.assign(buckets + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::uint32_t> fill;
+    if (pass == 1) {
+      for (std::size_t b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
+      bucket_boxes_.resize(bucket_start_.back());
+      fill.assign(bucket_start_.begin(), bucket_start_.end() - 1);
+    }
+    for (std::size_t i = 0; i < boxes_.size(); ++i) {
+      Eigen::Array3i first, last;
+      range(boxes_[i], first, last);
+      for (int z = first[2]; z <= last[2]; ++z)
+        for (int y = first[1]; y <= last[1]; ++y)
+          for (int x = first[0]; x <= last[0]; ++x) {
+            const std::size_t b = index(x, y, z);
+            if (pass == 0)
+              ++bucket_start_[b + 1];
+            else
+              bucket_boxes_[fill[b]++] = static_cast<std::uint32_t>(i);
+          }
+    }
+  }
 }
 
 ObstacleMap::~ObstacleMap() = default;
 
-bool ObstacleMap::bucket_range(const Eigen::Vector3d& p, double radius, Range& r) const {
-  if (voxel_min_.empty()) return false;
+void ObstacleMap::boxes_near(const Eigen::Vector3d& p, double radius,
+                             std::vector<std::uint32_t>& out) const {
+  out.clear();
+  if (boxes_.empty() || !(radius >= 0.0)) return;
+  Eigen::Array3i first, last;
   for (int a = 0; a < 3; ++a) {
     const double lo = std::floor((p[a] - radius - origin_[a]) / bucket_);
     const double hi = std::floor((p[a] + radius - origin_[a]) / bucket_);
-    if (!(hi >= 0.0) || !(lo < dims_[a])) return false;  // also NaN
-    r.lo[a] = static_cast<int>(std::max(lo, 0.0));
-    r.hi[a] = static_cast<int>(std::min(hi, dims_[a] - 1.0));
+    if (!(hi >= 0.0) || !(lo < dims_[a])) return;  // also NaN
+    first[a] = static_cast<int>(std::max(lo, 0.0));
+    last[a] = static_cast<int>(std::min(hi, dims_[a] - 1.0));
   }
-  return true;
+  const double r2 = radius * radius;
+  for (int z = first[2]; z <= last[2]; ++z)
+    for (int y = first[1]; y <= last[1]; ++y)
+      for (int x = first[0]; x <= last[0]; ++x) {
+        const std::size_t b = (static_cast<std::size_t>(z) * static_cast<std::size_t>(dims_[1]) +
+                               static_cast<std::size_t>(y)) *
+                                  static_cast<std::size_t>(dims_[0]) +
+                              static_cast<std::size_t>(x);
+        for (std::uint32_t i = bucket_start_[b]; i < bucket_start_[b + 1]; ++i) {
+          const ObstacleBox& box = boxes_[bucket_boxes_[i]];
+          if (box_distance_squared(p, box.lo, box.hi - box.lo) <= r2)
+            out.push_back(bucket_boxes_[i]);
+        }
+      }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
-void ObstacleMap::distance(const Eigen::Vector3d& p, double max_distance, ObstacleDistance& out,
-                           const std::vector<std::uint8_t>& excluded) const {
+void ObstacleMap::distance(const Eigen::Vector3d& p, double max_distance,
+                           ObstacleDistance& out) const {
+  out = ObstacleDistance{};
   out.distance = max_distance;
-  out.gradient.setZero();
-  out.hessian.setZero();
   out.closest = p;
-  out.voxel = -1;
-  Range range;
-  if (!bucket_range(p, max_distance, range)) return;
-  // p's bucket (maybe outside the grid) and the first ring of buckets around it that can hold a
-  // voxel: the coarse clearance inside the grid, the way to the grid outside it.
-  Eigen::Array3i c;
-  int ring = 0;
-  for (int a = 0; a < 3; ++a) {
-    c[a] = static_cast<int>(std::clamp(std::floor((p[a] - origin_[a]) / bucket_), -1e8, 1e8));
-    ring = std::max({ring, -c[a], c[a] - (dims_[a] - 1)});
-  }
-  if (ring == 0) ring = clearance_[bucket_index(c[0], c[1], c[2])];
-  const int last_ring = std::max({c[0] - range.lo[0], range.hi[0] - c[0], c[1] - range.lo[1],
-                                  range.hi[1] - c[1], c[2] - range.lo[2], range.hi[2] - c[2]});
-  double best2 = max_distance * max_distance;
-  int best = -1;
-  // Visits bucket (x, y, z); true when p lies in (or on) a voxel: nothing can be nearer.
-  auto visit = [&](int x, int y, int z) {
-    const std::size_t b = bucket_index(x, y, z);
-    const std::uint32_t end = bucket_start_[b + 1];
-    if (bucket_start_[b] == end) return false;
-    const Eigen::Vector3d corner = origin_ + Eigen::Vector3d(x, y, z) * bucket_;
-    if (box_distance_squared(p, corner, bucket_) >= best2) return false;
-    for (std::uint32_t i = bucket_start_[b]; i < end; ++i) {
-      if (!excluded.empty() && excluded[i]) continue;
-      const double d2 = box_distance_squared(p, voxel_min_[i], resolution_);
-      if (d2 < best2) {
-        best2 = d2;
-        best = static_cast<int>(i);
-        if (d2 == 0.0) return true;
-      }
+  std::vector<std::uint32_t> near;
+  boxes_near(p, max_distance, near);
+  ObstacleDistance d;
+  for (const std::uint32_t b : near) {
+    box_signed_distance(boxes_[b], p, d);
+    if (d.distance < out.distance) {
+      out = d;
+      out.box = static_cast<int>(b);
     }
-    return false;
-  };
-  for (bool inside = false; ring <= last_ring && !inside; ++ring) {
-    // Every bucket of ring s (Chebyshev distance s from p's) is at least s - 1 buckets away.
-    const double gap = (ring - 1) * bucket_;
-    if (ring > 1 && gap * gap >= best2) break;
-    const int x0 = std::max(c[0] - ring, range.lo[0]), x1 = std::min(c[0] + ring, range.hi[0]);
-    for (int z = std::max(c[2] - ring, range.lo[2]);
-         z <= std::min(c[2] + ring, range.hi[2]) && !inside; ++z)
-      for (int y = std::max(c[1] - ring, range.lo[1]);
-           y <= std::min(c[1] + ring, range.hi[1]) && !inside; ++y) {
-        if (std::abs(z - c[2]) == ring || std::abs(y - c[1]) == ring) {
-          for (int x = x0; x <= x1 && !inside; ++x) inside = visit(x, y, z);
-          continue;
-        }
-        // Inside the ring's cube in y and z: only its two x faces.
-        if (c[0] - ring >= range.lo[0] && c[0] - ring <= range.hi[0])
-          inside = visit(c[0] - ring, y, z);
-        if (!inside && ring > 0 && c[0] + ring >= range.lo[0] && c[0] + ring <= range.hi[0])
-          inside = visit(c[0] + ring, y, z);
-      }
   }
-  if (best < 0) return;
-  const Eigen::Vector3d& lo = voxel_min_[static_cast<std::size_t>(best)];
-  const Eigen::Vector3d hi = lo.array() + resolution_;
-  out.voxel = best;
-  out.closest = p.cwiseMax(lo).cwiseMin(hi);
-  const Eigen::Vector3d e = p - out.closest;
-  const double d = e.norm();
-  if (d > 1e-12) {
-    // Outside: d = |p - clamp(p)|; d^2 d / dp^2 = (D - n n^T) / d, D the axes clamped.
-    out.distance = d;
-    out.gradient = e / d;
-    for (int a = 0; a < 3; ++a) out.hessian(a, a) = e[a] != 0.0 ? 1.0 : 0.0;
-    out.hessian -= out.gradient * out.gradient.transpose();
-    out.hessian /= d;
-    return;
-  }
-  // Inside (or on the surface): minus the depth below the nearest face, whose outward normal is
-  // the gradient; it continues the outside distance across that face.
-  double depth = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a)
-    for (const double sign : {-1.0, 1.0}) {
-      const double to_face = sign < 0 ? p[a] - lo[a] : hi[a] - p[a];
-      if (to_face < depth) {
-        depth = to_face;
-        out.gradient.setZero();
-        out.gradient[a] = sign;
-        out.closest = p;
-        out.closest[a] = sign < 0 ? lo[a] : hi[a];
-      }
-    }
-  out.distance = -depth;
 }
 
 namespace {
@@ -406,15 +443,17 @@ std::string read_file(const std::string& file) {
 }  // namespace
 
 std::shared_ptr<const ObstacleMap> load_obstacle_map(const std::string& file,
-                                                     const ObstacleMapOptions& options) {
+                                                     const ObstacleMapOptions& options,
+                                                     const SelfFilter& filter) {
   const std::string bytes = read_file(file);
   Header header;
   auto tree = read_tree(bytes, file, header);
-  return std::make_shared<const ObstacleMap>(std::move(tree), options, file);
+  return std::make_shared<const ObstacleMap>(std::move(tree), options, file, filter);
 }
 
 std::shared_ptr<const ObstacleMap> obstacle_map_from_message(const tandem::octomap_t& msg,
-                                                             const ObstacleMapOptions& options) {
+                                                             const ObstacleMapOptions& options,
+                                                             const SelfFilter& filter) {
   if (msg.frame != "world")
     throw Error("octomap_t.frame: '" + msg.frame +
                 "', expected 'world' (maps are in world "
@@ -446,14 +485,15 @@ std::shared_ptr<const ObstacleMap> obstacle_map_from_message(const tandem::octom
   }
   std::ostringstream source;
   source << "octomap_t of utime " << msg.utime;
-  return std::make_shared<const ObstacleMap>(std::move(tree), options, source.str());
+  return std::make_shared<const ObstacleMap>(std::move(tree), options, source.str(), filter);
 }
 
 std::shared_ptr<const ObstacleMap> make_obstacle_map(const octomap::OcTree& tree,
                                                      const ObstacleMapOptions& options,
-                                                     const std::string& source) {
+                                                     const std::string& source,
+                                                     const SelfFilter& filter) {
   return std::make_shared<const ObstacleMap>(std::make_unique<octomap::OcTree>(tree), options,
-                                             source);
+                                             source, filter);
 }
 
 tandem::octomap_t octomap_message(const octomap::OcTree& tree, bool binary, int64_t utime) {

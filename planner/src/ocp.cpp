@@ -40,8 +40,9 @@ using Ipopt::Number;
 // pairs (11), self and inter-robot, of the active set: (knot, pair) rows, knots 1..K (knot 0 is the
 // fixed start). solve_ocp screens the pairs: only those close along the current trajectory enter,
 // and pairs found close after a solve are added before solving again. With an obstacle map, the
-// candidates after the sphere pairs are the robots' spheres against the occupied space (candidate
-// pairs_.size() + s for obstacle_spheres_[s]), in the same rows and screened alike.
+// candidates after the sphere pairs are the robots' spheres against the map's boxes (candidate
+// pairs_.size() + s B + b for obstacle_spheres_[s] and box b of B), in the same rows and screened
+// alike.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
@@ -116,7 +117,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     if (problem.obstacles) {
       obstacles_ = problem.obstacles;
       obstacle_spheres_ = obstacle_spheres(problem);
-      obstacle_excluded_ = obstacle_exclusions(*obstacles_, self_filter(problem));
+      obstacle_boxes_ = static_cast<int>(obstacles_->boxes().size());
+      if (static_cast<double>(obstacle_spheres_.size()) * obstacle_boxes_ + pairs_.size() >
+          std::numeric_limits<int>::max())
+        throw Error(obstacles_->source() + ": " + std::to_string(obstacle_boxes_) +
+                    " obstacle boxes are too many for the problem's spheres");
     }
     // ---- end obstacles ----
     grasp_row0_ = defect_rows_ + pose_rows_;
@@ -198,11 +203,18 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       if (!set_knot(x, k)) break;
       for (size_t p = 0; p < pairs_.size(); ++p)
         if (distance(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
-      // ---- obstacles: by their distance beyond obstacle_margin ----
-      for (size_t s = 0; s < obstacle_spheres_.size(); ++s)
-        if (obstacle_distance(obstacle_spheres_[s]) - settings_.obstacle_margin <
-            threshold - settings_.collision_margin)
-          rows.push_back({k, static_cast<int>(pairs_.size() + s)});
+      // ---- obstacles: the boxes within the same distance beyond obstacle_margin ----
+      for (size_t s = 0; s < obstacle_spheres_.size(); ++s) {
+        const ObstacleSphere& o = obstacle_spheres_[s];
+        const auto r = static_cast<size_t>(o.robot);
+        const double reach = o.sphere.sphere().radius + settings_.obstacle_margin + threshold -
+                             settings_.collision_margin;
+        obstacles_->boxes_near(dynamics::sphere_center(*robots_[r].robot->model, ws_[r], o.sphere),
+                               std::min(reach, 1e6), near_boxes_);
+        for (const std::uint32_t b : near_boxes_)
+          rows.push_back(
+              {k, static_cast<int>(pairs_.size() + s * static_cast<size_t>(obstacle_boxes_) + b)});
+      }
       // ---- end obstacles ----
     }
     return rows;
@@ -405,7 +417,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     if (!for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); }))
       return false;
     return for_each_obstacle_row(
-        x, [&](int row, const ObstacleSphere& s) { g[row] = obstacle_distance(s); });
+        x, [&](int row, const ObstacleRow& o) { g[row] = obstacle_distance(o); });
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
@@ -471,9 +483,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         if (p.ra == p.rb) break;
       }
     });
-    return pairs_ok && for_each_obstacle_row(x, [&](int, const ObstacleSphere& s) {
-             obstacle_distance(s);  // gradient into gradient_[s.robot]
-             const Eigen::VectorXd& grad = gradient_[static_cast<size_t>(s.robot)];
+    return pairs_ok && for_each_obstacle_row(x, [&](int, const ObstacleRow& o) {
+             obstacle_distance(o);  // gradient into gradient_[robot]
+             const Eigen::VectorXd& grad = gradient_[static_cast<size_t>(o.sphere->robot)];
              for (Eigen::Index j = 0; j < grad.size(); ++j) values[e++] = grad[j];
            });
   }
@@ -544,7 +556,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         const double weight = lambda[collision_row0_ + static_cast<int>(next)];
         if (weight == 0.0) continue;
         if (is_obstacle(active_[next])) {
-          add_obstacle_hessian(obstacle_sphere(active_[next]), weight);
+          add_obstacle_hessian(obstacle_row(active_[next]), weight);
           continue;
         }
         const Pair& pair = pairs_[static_cast<size_t>(active_[next].pair)];
@@ -636,17 +648,21 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         << settings_.collision_margin << " m)";
       return s.str();
     }
-    // ---- obstacles: the self filter removed what the start spheres touch, so only a margin
-    // wider than the filter can be violated here ----
+    // ---- obstacles: the self filter removed what the robots touched when the map was taken,
+    // so this finds a margin wider than the filter, or robots that moved since ----
     for (const ObstacleSphere& o : obstacle_spheres_) {
-      const double d = obstacle_distance(o);
+      const auto r = static_cast<size_t>(o.robot);
+      const double radius = o.sphere.sphere().radius;
+      obstacles_->distance(dynamics::sphere_center(*robots_[r].robot->model, ws_[r], o.sphere),
+                           radius + settings_.obstacle_margin + 1.0, obstacle_query_);
+      const double d = obstacle_query_.distance - radius;
       if (d >= settings_.obstacle_margin - 1e-9) continue;
       const Eigen::Vector3d& c = obstacle_query_.closest;
       std::ostringstream s;
       s << "the start is within the obstacle margin: robot '"
         << robots_[static_cast<size_t>(o.robot)].robot->name << "' sphere " << o.sphere.index
         << " of group '" << o.sphere.group->name << "' is " << d
-        << " m from the occupied voxel at (" << c.x() << ", " << c.y() << ", " << c.z() << ") of "
+        << " m from the occupied space at (" << c.x() << ", " << c.y() << ", " << c.z() << ") of "
         << obstacles_->source() << " (obstacle_margin " << settings_.obstacle_margin
         << " m, the map's self_filter " << obstacles_->options().self_filter << " m)";
       return s.str();
@@ -853,11 +869,18 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool is_obstacle(const CollisionRow& row) const {
     return row.pair >= static_cast<int>(pairs_.size());
   }
-  const ObstacleSphere& obstacle_sphere(const CollisionRow& row) const {
-    return obstacle_spheres_[static_cast<size_t>(row.pair) - pairs_.size()];
+  /// An obstacle row's sphere and box.
+  struct ObstacleRow {
+    const ObstacleSphere* sphere;
+    const ObstacleBox* box;
+  };
+  ObstacleRow obstacle_row(const CollisionRow& row) const {
+    const auto c = static_cast<size_t>(row.pair) - pairs_.size();
+    const auto B = static_cast<size_t>(obstacle_boxes_);
+    return {&obstacle_spheres_[c / B], &obstacles_->boxes()[c % B]};
   }
 
-  // As for_each_collision_pair, for the obstacle rows: f(row, sphere).
+  // As for_each_collision_pair, for the obstacle rows: f(row, obstacle row).
   template <typename F>
   bool for_each_obstacle_row(const Number* x, F f) {
     int knot = -1;
@@ -867,37 +890,36 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         knot = active_[i].knot;
         if (!set_knot(x, knot)) return false;
       }
-      f(collision_row0_ + static_cast<int>(i), obstacle_sphere(active_[i]));
+      f(collision_row0_ + static_cast<int>(i), obstacle_row(active_[i]));
     }
     return true;
   }
 
-  // Distance from sphere s's surface to the occupied space with the robots placed at the current
-  // knot, exact up to obstacle_margin + screening_distance (the farthest any screening looks)
-  // and constant beyond; the gradient into gradient_[s.robot], the query into obstacle_query_.
-  double obstacle_distance(const ObstacleSphere& s) {
-    const auto r = static_cast<size_t>(s.robot);
+  // Signed distance between the row's sphere surface and its box with the robots placed at the
+  // current knot; the gradient into gradient_[robot], the centre's query into obstacle_query_.
+  double obstacle_distance(const ObstacleRow& o) {
+    const auto r = static_cast<size_t>(o.sphere->robot);
     const auto& model = *robots_[r].robot->model;
-    const dynamics::Sphere& sphere = s.sphere.sphere();
-    obstacles_->distance(dynamics::sphere_center(model, ws_[r], s.sphere),
-                         sphere.radius + settings_.obstacle_margin + settings_.screening_distance,
-                         obstacle_query_, obstacle_excluded_);
-    dynamics::point_jacobian(model, ws_[r], s.sphere.group->frame, sphere.center, ws_[r].Jp_a);
+    const dynamics::Sphere& sphere = o.sphere->sphere.sphere();
+    box_signed_distance(*o.box, dynamics::sphere_center(model, ws_[r], o.sphere->sphere),
+                        obstacle_query_);
+    dynamics::point_jacobian(model, ws_[r], o.sphere->sphere.group->frame, sphere.center,
+                             ws_[r].Jp_a);
     gradient_[r].noalias() = ws_[r].Jp_a.transpose() * obstacle_query_.gradient;
     return obstacle_query_.distance - sphere.radius;
   }
 
-  // weight * d^2 / dq^2 of obstacle_distance(s) into its robot's block: J^T phi'' J + phi' . c''
+  // weight * d^2 / dq^2 of obstacle_distance(o) into its robot's block: J^T phi'' J + phi' . c''
   // for phi the distance of the centre c(q) (J its point Jacobian).
-  void add_obstacle_hessian(const ObstacleSphere& s, double weight) {
-    obstacle_distance(s);  // the query and J in Jp_a
-    const auto r = static_cast<size_t>(s.robot);
+  void add_obstacle_hessian(const ObstacleRow& o, double weight) {
+    obstacle_distance(o);  // the query and J in Jp_a
+    const auto r = static_cast<size_t>(o.sphere->robot);
     dynamics::Workspace& ws = ws_[r];
     const Eigen::Matrix3d W = weight * obstacle_query_.hessian;
     ws.Jp_b.noalias() = W * ws.Jp_a;
     block_hessian_[r].noalias() += ws.Jp_a.transpose() * ws.Jp_b;
-    dynamics::add_point_hessian(*robots_[r].robot->model, ws, s.sphere.group->frame,
-                                s.sphere.sphere().center, weight * obstacle_query_.gradient,
+    dynamics::add_point_hessian(*robots_[r].robot->model, ws, o.sphere->sphere.group->frame,
+                                o.sphere->sphere.sphere().center, weight * obstacle_query_.gradient,
                                 block_hessian_[r]);
   }
   // ---- end obstacles ----
@@ -1068,7 +1090,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
     for (size_t i = 0; i < active_.size(); ++i) {  // obstacles: one sphere's robot at the knot
       if (!is_obstacle(active_[i])) continue;
-      const int r = obstacle_sphere(active_[i]).robot;
+      const int r = obstacle_row(active_[i]).sphere->robot;
       for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
         add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, r, j));
     }
@@ -1166,9 +1188,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
   // ---- obstacles ----
   std::shared_ptr<const ObstacleMap> obstacles_;
-  std::vector<ObstacleSphere> obstacle_spheres_;  ///< candidates pairs_.size() + s
-  std::vector<std::uint8_t> obstacle_excluded_;   ///< voxels of the robots and workpieces
-  ObstacleDistance obstacle_query_;               ///< scratch
+  std::vector<ObstacleSphere> obstacle_spheres_;
+  int obstacle_boxes_ = 0;                 ///< B, boxes of the map
+  ObstacleDistance obstacle_query_;        ///< scratch
+  std::vector<std::uint32_t> near_boxes_;  ///< scratch of the screening
   // ---- end obstacles ----
 };
 
@@ -1439,14 +1462,15 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
 }  // namespace
 
 Ipopt::SmartPtr<Ipopt::TNLP> make_ocp_nlp(const OcpProblem& problem, const OcpSettings& settings,
-                                          std::vector<double>& guess, std::string& error) {
+                                          std::vector<double>& guess, std::string& error,
+                                          double screening) {
   OcpSolution failed;
   Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = prepare_nlp(problem, settings, guess, failed);
   error = failed.message;
   if (!Ipopt::IsValid(nlp)) return nullptr;
   if (settings.transcription == Transcription::kMultipleShooting)
     return internal::make_shooting_nlp(problem, settings, nlp->trajectory(guess.data()), guess);
-  nlp->set_active(nlp->close_pairs(guess.data(), std::numeric_limits<double>::infinity()));
+  nlp->set_active(nlp->close_pairs(guess.data(), screening));
   return nlp;
 }
 

@@ -4,7 +4,7 @@
 
 #include "tandem/description/yaml.hpp"
 #include "tandem/dynamics/error.hpp"
-#include "tandem/planner/obstacle_map.hpp"
+#include "tandem/planner/obstacle_filter.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -141,15 +141,19 @@ void load_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("obstacle_margin")) s.obstacle_margin = v->as_double(0.0, 1.0);
 }
 
-// map: an OctoMap file (.bt or .ot, relative to the scenario), floor (m), self_filter (m).
-std::shared_ptr<const ObstacleMap> load_obstacles(const YamlField& f, const std::string& file) {
+// map: an OctoMap file (.bt or .ot, relative to the scenario), floor (m), self_filter (m): the
+// map as if taken with the robots at their start, holding their workpieces.
+std::shared_ptr<const ObstacleMap> load_obstacles(const YamlField& f, const std::string& file,
+                                                  const OcpProblem& problem) {
   f.allow_keys({"map", "floor", "self_filter"});
   ObstacleMapOptions options;
   if (auto v = f.optional("floor")) options.floor = v->as_double(-1e3, 1e3);
   if (auto v = f.optional("self_filter")) options.self_filter = v->as_double(0.0, 1.0);
   const YamlField map = f["map"];
   try {
-    return load_obstacle_map(relative_to(file, map.as_string()), options);
+    const std::string path =
+        std::filesystem::path(relative_to(file, map.as_string())).lexically_normal().string();
+    return load_obstacle_map(path, options, self_filter(problem, options.self_filter));
   } catch (const Error& e) {
     map.fail(e.what());
   }
@@ -196,7 +200,7 @@ Scenario load_scenario(const std::string& file) {
     for (size_t g = 0; g < grasps->size(); ++g)
       scenario.problem.grasps.push_back(load_grasp(grasps->at(g), scenario.problem));
   if (const auto obstacles = root.optional("obstacles"))
-    scenario.problem.obstacles = load_obstacles(*obstacles, file);
+    scenario.problem.obstacles = load_obstacles(*obstacles, file, scenario.problem);
   if (const auto ocp = root.optional("ocp")) load_settings(*ocp, scenario.settings);
   return scenario;
 }

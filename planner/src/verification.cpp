@@ -56,10 +56,11 @@ std::string at_time(const std::string& what, double t) {
 
 // Robot r's spheres (placed in ws) against the octree's occupied leaves near them: each leaf's
 // box, or for a pruned leaf that reaches below the floor or into the self filter, its voxels.
-void check_obstacles(const ObstacleMap& map, const SelfFilter& filter,
-                     const std::vector<ObstacleSphere>& spheres, const OcpRobot& robot, int r,
-                     const dynamics::Workspace& ws, double t, Verification& v) {
+void check_obstacles(const ObstacleMap& map, const std::vector<ObstacleSphere>& spheres,
+                     const OcpRobot& robot, int r, const dynamics::Workspace& ws, double t,
+                     Verification& v) {
   const octomap::OcTree& tree = map.octree();
+  const SelfFilter& filter = map.filter();
   const double res = map.resolution(), floor = map.options().floor;
   for (const ObstacleSphere& s : spheres) {
     if (s.robot != r) continue;
@@ -68,7 +69,7 @@ void check_obstacles(const ObstacleMap& map, const SelfFilter& filter,
     double best2 = reach * reach;
     Eigen::Vector3d nearest = c;
     auto test = [&](const Eigen::Vector3d& lo, double edge, bool whole) {
-      const double d2 = box_distance_squared(c, lo, edge);
+      const double d2 = box_distance_squared(c, lo, Eigen::Vector3d::Constant(edge));
       if (d2 >= best2) return;
       if (!whole && (lo.z() + edge <= floor + 1e-9 * res || filter.excludes(lo, edge))) return;
       best2 = d2;
@@ -85,7 +86,7 @@ void check_obstacles(const ObstacleMap& map, const SelfFilter& filter,
       const double size = it.getSize();
       const Eigen::Vector3d lo(it.getX() - 0.5 * size, it.getY() - 0.5 * size,
                                it.getZ() - 0.5 * size);
-      if (box_distance_squared(c, lo, size) >= best2) continue;
+      if (box_distance_squared(c, lo, Eigen::Vector3d::Constant(size)) >= best2) continue;
       const bool whole = lo.z() > floor && !filter.excludes(lo, size);
       const int side = static_cast<int>(std::lround(size / res));
       if (whole || side == 1) {
@@ -116,7 +117,6 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
   v.max_payload = std::numeric_limits<double>::infinity();
   const int samples = static_cast<int>(solution.times.size() - 1) * resample;
   v.samples = samples + 1;
-  const SelfFilter filter = self_filter(problem);
   const std::vector<ObstacleSphere> spheres =
       problem.obstacles ? obstacle_spheres(problem) : std::vector<ObstacleSphere>{};
   for (size_t r = 0; r < robots.size(); ++r) {
@@ -211,8 +211,7 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
           }
       }
       if (problem.obstacles)
-        check_obstacles(*problem.obstacles, filter, spheres, robots[r], static_cast<int>(r), ws, t,
-                        v);
+        check_obstacles(*problem.obstacles, spheres, robots[r], static_cast<int>(r), ws, t, v);
     }
     // Each target at the knot that ends its phase.
     const auto phases = std::max<Eigen::Index>(1, solution.phase_durations.size());

@@ -1,6 +1,6 @@
 tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_ocp_fd.cpp
   test_ocp_nlp.cpp test_verification.cpp test_scenario.cpp test_shooting_integrator.cpp
-  test_plan_message.cpp test_shooting_ocp.cpp test_obstacle_map.cpp)
+  test_plan_message.cpp test_shooting_ocp.cpp test_obstacle_map.cpp test_ocp_obstacles.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner tandem_test_allocation_probe)
 
 # The command line on a shipped scenario: solves, verifies, writes the trajectory.
@@ -29,3 +29,11 @@ add_test(NAME planner.cli_solve_json_fd
   COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point_fd.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/point_to_point_fd.json)
+add_test(NAME planner.cli_solve_point_to_point_room
+  COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point_room.yaml)
+set_tests_properties(planner.cli_solve_point_to_point_room PROPERTIES
+  PASS_REGULAR_EXPRESSION "solved.*against 32060 occupied voxels.*least obstacle distance \\+0\\.0[23]")
+add_test(NAME planner.cli_solve_cooperative_panel_room
+  COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
+    ${PROJECT_SOURCE_DIR}/config/scenarios/cooperative_panel_room.yaml
+    ${CMAKE_CURRENT_BINARY_DIR}/cooperative_panel_room.json)

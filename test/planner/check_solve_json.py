@@ -39,4 +39,8 @@ for g in d["grasps"]:
 # Collision constraints hold at the knots; between them spheres may cut a corner of an active
 # pair (robot_a_point_to_point_fd: 2.3e-5 m, measured).
 assert r["verification"]["min_collision_distance"] > -1e-4
+# Obstacle rows hold at the knots; between them a sphere may cut a corner of the margin.
+if "obstacles" in d:
+    assert d["obstacles"]["occupied_voxels"] > 0
+    assert r["verification"]["min_obstacle_clearance"] > d["settings"]["obstacle_margin"] - 1e-3
 print("1 passed, 0 failed")

@@ -1,7 +1,7 @@
-// The obstacle map against independent truths: its distance against brute force over every
-// occupied voxel box, its gradient and Hessian against central differences of the distance, the
-// floor and the self filter, and maps in from files and octomap_t messages, bad ones rejected with
-// an error that names the field.
+// The obstacle map against independent truths: its boxes against the octree's voxels, its
+// distance against brute force over every occupied voxel, the sphere-box distance's gradient and
+// Hessian against central differences, the floor and the self filter, and maps in from files and
+// octomap_t messages, bad ones rejected with an error that names the field.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
@@ -9,7 +9,6 @@
 #include <random>
 
 #include "expect_error.hpp"
-#include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/obstacle_map.hpp"
 
 namespace tandem::planner {
@@ -67,28 +66,41 @@ std::vector<Eigen::Vector3d> brute_voxels(const octomap::OcTree& tree, double fl
   return out;
 }
 
-// The distance of p to the union of the boxes, and to the runner-up box (for kink checks).
-std::pair<double, double> brute_distance(const std::vector<Eigen::Vector3d>& voxels,
-                                         const Eigen::Vector3d& p) {
-  double best = std::numeric_limits<double>::infinity(), second = best;
-  for (const auto& v : voxels) {
-    const double d = std::sqrt(box_distance_squared(p, v, kRes));
-    if (d < best) {
-      second = best;
-      best = d;
-    } else if (d < second) {
-      second = d;
-    }
-  }
-  return {best, second};
+// The distance of p to the union of the voxels.
+double brute_distance(const std::vector<Eigen::Vector3d>& voxels, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& v : voxels)
+    best = std::min(best, std::sqrt(box_distance_squared(p, v, Eigen::Vector3d::Constant(kRes))));
+  return best;
 }
 
-TEST(ObstacleMap, DistanceIsThatOfTheNearestVoxelBox) {
-  const octomap::OcTree tree = clutter(3);
+TEST(ObstacleMap, BoxesPartitionTheOccupiedVoxels) {
+  const octomap::OcTree tree = clutter(2);
   const auto map = make_obstacle_map(tree);
   const std::vector<Eigen::Vector3d> voxels = brute_voxels(tree, 0.0);
   ASSERT_EQ(map->size(), voxels.size());
   EXPECT_GT(map->size(), 64u * 8u);  // the block, pruned, expanded again
+  EXPECT_LT(map->boxes().size(), voxels.size() / 2);
+  double volume = 0.0;
+  for (const auto& b : map->boxes()) volume += (b.hi - b.lo).prod();
+  EXPECT_NEAR(volume, static_cast<double>(voxels.size()) * kRes * kRes * kRes, 1e-9);
+  for (const auto& v : voxels) {  // each voxel's centre in exactly one box
+    const Eigen::Vector3d c = v.array() + 0.5 * kRes;
+    int in = 0;
+    for (const auto& b : map->boxes())
+      in += (c.array() > b.lo.array()).all() && (c.array() < b.hi.array()).all();
+    ASSERT_EQ(in, 1) << c.transpose();
+  }
+  // A 0.4 m solid block merges whole (it may be cut where random voxels touch it).
+  int big = 0;
+  for (const auto& b : map->boxes()) big += (b.hi - b.lo).minCoeff() > 0.15;
+  EXPECT_GE(big, 1);
+}
+
+TEST(ObstacleMap, DistanceIsThatOfTheNearestVoxel) {
+  const octomap::OcTree tree = clutter(3);
+  const auto map = make_obstacle_map(tree);
+  const std::vector<Eigen::Vector3d> voxels = brute_voxels(tree, 0.0);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.3, 1.3);
   ObstacleDistance d;
@@ -97,10 +109,10 @@ TEST(ObstacleMap, DistanceIsThatOfTheNearestVoxelBox) {
     const Eigen::Vector3d p(u(rng), u(rng), 0.6 + 0.6 * u(rng));
     const double cap = 0.05 + 0.3 * (u(rng) + 1.3);
     map->distance(p, cap, d);
-    const double truth = brute_distance(voxels, p).first;
+    const double truth = brute_distance(voxels, p);
     if (truth >= cap) {
       EXPECT_EQ(d.distance, cap) << "at " << p.transpose();
-      EXPECT_EQ(d.voxel, -1);
+      EXPECT_EQ(d.box, -1);
       EXPECT_TRUE(d.gradient.isZero());
       ++clamped;
       continue;
@@ -117,47 +129,63 @@ TEST(ObstacleMap, DistanceIsThatOfTheNearestVoxelBox) {
   EXPECT_GT(clamped, 500);
 }
 
-TEST(ObstacleMap, GradientAndHessianMatchCentralDifferences) {
-  const octomap::OcTree tree = clutter(4);
-  const auto map = make_obstacle_map(tree);
-  const std::vector<Eigen::Vector3d> voxels = brute_voxels(tree, 0.0);
+// Outside, at faces, edges and corners, and inside (away from the kinks: the slab boundaries,
+// where the Hessian jumps, and inside the planes where two faces are equally deep).
+TEST(ObstacleMap, BoxDistanceDerivativesMatchCentralDifferences) {
   std::mt19937 rng(6);
-  std::uniform_real_distribution<double> u(-1.2, 1.2);
-  const double h = 1e-6, cap = 1.0;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double h = 1e-6;
   ObstacleDistance d, dp, dm;
-  int checked = 0, edges = 0;
-  for (int i = 0; i < 2000 && checked < 400; ++i) {
-    const Eigen::Vector3d p(u(rng), u(rng), 0.6 + 0.6 * u(rng));
-    const auto [best, second] = brute_distance(voxels, p);
-    // Away from the kinks (two boxes about as near) and the surface; inside is checked below.
-    if (best < 1e-3 || best > 0.9 || second - best < 1e-4) continue;
-    map->distance(p, cap, d);
-    ++checked;
-    edges += d.hessian.norm() > 1e-9;
+  int outside = 0, inside = 0, curved = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d lo(u(rng), u(rng), u(rng));
+    const ObstacleBox box{
+        lo, lo + (Eigen::Vector3d(u(rng), u(rng), u(rng)).array() + 1.1).matrix() * 0.3};
+    const Eigen::Vector3d p =
+        0.5 * (box.lo + box.hi) + 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    bool near_kink = false;
+    for (int a = 0; a < 3; ++a)
+      near_kink |= std::abs(p[a] - box.lo[a]) < 1e-4 || std::abs(p[a] - box.hi[a]) < 1e-4;
+    box_signed_distance(box, p, d);
+    if (d.distance < 0) {  // the two nearest faces
+      std::vector<double> depth;
+      for (int a = 0; a < 3; ++a) {
+        depth.push_back(p[a] - box.lo[a]);
+        depth.push_back(box.hi[a] - p[a]);
+      }
+      std::sort(depth.begin(), depth.end());
+      near_kink |= depth[1] - depth[0] < 1e-4;
+    }
+    if (near_kink) continue;
+    EXPECT_NEAR(std::abs(d.distance),
+                std::sqrt(box_distance_squared(p, box.lo, box.hi - box.lo)) +
+                    (d.distance < 0 ? -d.distance : 0.0),
+                1e-12);
+    (d.distance < 0 ? inside : outside) += 1;
+    curved += d.hessian.norm() > 1e-9;
     for (int a = 0; a < 3; ++a) {
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
       e[a] = h;
-      map->distance(p + e, cap, dp);
-      map->distance(p - e, cap, dm);
+      box_signed_distance(box, p + e, dp);
+      box_signed_distance(box, p - e, dm);
       EXPECT_NEAR((dp.distance - dm.distance) / (2 * h), d.gradient[a], 1e-7) << p.transpose();
       const Eigen::Vector3d column = (dp.gradient - dm.gradient) / (2 * h);
       EXPECT_LT((column - d.hessian.col(a)).norm(), 1e-5 * (1.0 + column.norm()))
           << p.transpose() << " axis " << a;
     }
   }
-  EXPECT_GE(checked, 400);
-  EXPECT_GT(edges, 50);  // edges and corners, not only faces
+  EXPECT_GT(outside, 1000);
+  EXPECT_GT(inside, 100);
+  EXPECT_GT(curved, 500);  // edges and corners, not only faces
 }
 
-TEST(ObstacleMap, InsideAVoxelThePushOutContinuesTheOutsideDistance) {
-  octomap::OcTree tree(kRes);
-  tree.updateNode(octomap::point3d(0.525f, 0.525f, 0.525f), true);  // voxel [0.5, 0.55]^3
-  const auto map = make_obstacle_map(tree);
+TEST(ObstacleMap, InsideABoxThePushOutContinuesTheOutsideDistance) {
+  const ObstacleBox box{Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(0.55, 0.7, 0.9)};
   ObstacleDistance d;
-  map->distance({0.51, 0.53, 0.52}, 1.0, d);
+  box_signed_distance(box, {0.51, 0.6, 0.7}, d);
   EXPECT_NEAR(d.distance, -0.01, 1e-12);
   EXPECT_TRUE(d.gradient.isApprox(Eigen::Vector3d(-1, 0, 0)));
-  map->distance({0.49, 0.53, 0.52}, 1.0, d);
+  box_signed_distance(box, {0.49, 0.6, 0.7}, d);
   EXPECT_NEAR(d.distance, 0.01, 1e-12);
   EXPECT_TRUE(d.gradient.isApprox(Eigen::Vector3d(-1, 0, 0)));
 }
@@ -166,24 +194,22 @@ TEST(ObstacleMap, FloorAndSelfFilterRemoveVoxels) {
   const octomap::OcTree tree = clutter(7);
   ObstacleMapOptions options;
   options.floor = 0.3;
-  const auto map = make_obstacle_map(tree, options);
-  EXPECT_EQ(map->size(), brute_voxels(tree, 0.3).size());
   SelfFilter filter;
   filter.balls.push_back({Eigen::Vector3d(0.6, -0.6, 1.0), 0.25});
-  const std::vector<std::uint8_t> excluded = obstacle_exclusions(*map, filter);
+  const auto map = make_obstacle_map(tree, options, "filtered", filter);
   std::vector<Eigen::Vector3d> kept;
-  for (std::size_t i = 0; i < map->size(); ++i) {
-    EXPECT_EQ(excluded[i] != 0, filter.excludes(map->voxel_min(i), kRes));
-    if (!excluded[i]) kept.push_back(map->voxel_min(i));
-  }
+  for (const auto& v : brute_voxels(tree, 0.3))
+    if (!filter.excludes(v, kRes)) kept.push_back(v);
+  EXPECT_EQ(map->size(), kept.size());
+  EXPECT_LT(kept.size(), brute_voxels(tree, 0.3).size());
   ObstacleDistance d;
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   for (int i = 0; i < 300; ++i) {
     const Eigen::Vector3d p =
         Eigen::Vector3d(0.6, -0.6, 1.0) + Eigen::Vector3d(u(rng), u(rng), u(rng));
-    map->distance(p, 2.0, d, excluded);
-    const double truth = std::min(2.0, brute_distance(kept, p).first);
+    map->distance(p, 2.0, d);
+    const double truth = std::min(2.0, brute_distance(kept, p));
     if (truth == 0.0)
       EXPECT_LE(d.distance, 0.0);
     else

@@ -9,7 +9,10 @@
 #include <random>
 #include <sstream>
 
+#include <octomap/OcTree.h>
+
 #include "allocation_probe.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 #include "tandem/planner/ocp_nlp.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "test_problems.hpp"
@@ -186,6 +189,30 @@ TEST(OcpNlp, DerivativesOfThePaperCooperativeGrasp) {
                  [](Scenario& s) { s.problem.grasps[0].form = GraspForm::kPaper; });
 }
 
+// A block of 4 x 4 x 4 voxels below robot A's target and a post beside its path: the arm's
+// spheres see faces, edges and corners of voxel boxes, some within reach of the exact distance,
+// some where the rows level off.
+std::shared_ptr<const ObstacleMap> block_below_the_target() {
+  octomap::OcTree tree(0.05);
+  for (int x = 0; x < 4; ++x)
+    for (int y = 0; y < 4; ++y)
+      for (int z = 0; z < 4; ++z)
+        tree.updateNode(
+            octomap::point3d(0.875f + 0.05f * x, -0.225f + 0.05f * y, 0.675f + 0.05f * z), true);
+  for (int z = 0; z < 30; ++z)
+    tree.updateNode(octomap::point3d(0.775f, 0.475f, 0.025f + 0.05f * z), true);
+  return make_obstacle_map(tree);
+}
+
+// Obstacle rows: every robot sphere against occupied voxels at every knot; on the room scenarios
+// (walls, the table, the panel stack; both robots) and on the block, which the arm comes close to.
+TEST(OcpNlp, DerivativesWithObstacles) {
+  check_scenario("robot_a_point_to_point", 3,
+                 [](Scenario& s) { s.problem.obstacles = block_below_the_target(); });
+  check_scenario("robot_a_point_to_point_room", 3);
+  check_scenario("cooperative_panel_room", 2);
+}
+
 // FD: the velocity defects through the hybrid dynamics' derivatives, which touch every joint of
 // a robot at both knots; platform joints by acceleration, arm joints by torque.
 TEST(OcpNlp, ForwardDynamicsDerivativesOfAReach) {
@@ -207,15 +234,17 @@ TEST(OcpNlp, ForwardDynamicsDerivativesOfTheCooperativePanel) {
   });
 }
 
-// One evaluation of every function and Jacobian Ipopt asks for allocates nothing once the NLP is
-// built, with either dynamics model (all buffers, the FD derivative blocks too, are sized at
-// construction).
+// One evaluation of every function and Jacobian Ipopt asks for, and of the Hessian with INT,
+// allocates nothing once the NLP is built, with either dynamics model and with obstacle rows (all
+// buffers, the FD derivative blocks too, are sized at construction).
 TEST(OcpNlp, EvaluationsDoNotAllocate) {
   for (const DynamicsModel model : {DynamicsModel::kIntegrator, DynamicsModel::kForwardDynamics}) {
     Scenario s =
         load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/two_robots_meet.yaml");
     s.settings.intervals = 4;
     s.settings.model = model;
+    s.problem.obstacles =
+        load_obstacle_map(std::string(TANDEM_SOURCE_DIR) + "/config/maps/room.bt");
     std::vector<double> x;
     std::string error;
     const Ipopt::SmartPtr<Ipopt::TNLP> nlp = make_ocp_nlp(s.problem, s.settings, x, error);
@@ -225,12 +254,17 @@ TEST(OcpNlp, EvaluationsDoNotAllocate) {
     ASSERT_TRUE(nlp->get_nlp_info(n, m, nnz_j, nnz_h, style));
     std::vector<double> g(static_cast<size_t>(m)), grad(static_cast<size_t>(n)),
         jac(static_cast<size_t>(nnz_j));
+    std::vector<double> lambda(static_cast<size_t>(m), 0.5), hess(static_cast<size_t>(nnz_h));
     double f = 0.0;
     const long before = tandem::testing::allocation_count();
     EXPECT_TRUE(nlp->eval_f(n, x.data(), true, f));
     EXPECT_TRUE(nlp->eval_grad_f(n, x.data(), false, grad.data()));
     EXPECT_TRUE(nlp->eval_g(n, x.data(), false, m, g.data()));
     EXPECT_TRUE(nlp->eval_jac_g(n, x.data(), false, m, nnz_j, nullptr, nullptr, jac.data()));
+    if (model == DynamicsModel::kIntegrator) {  // FD has no Hessian (limited-memory)
+      EXPECT_TRUE(nlp->eval_h(n, x.data(), false, 1.0, m, lambda.data(), false, nnz_h, nullptr,
+                              nullptr, hess.data()));
+    }
     EXPECT_EQ(tandem::testing::allocation_count() - before, 0)
         << (model == DynamicsModel::kIntegrator ? "INT" : "FD");
   }

@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 #include "tandem/planner/scenario.hpp"
 
 namespace tandem::planner {
@@ -69,7 +70,41 @@ void expect_error(const std::function<void(YAML::Node&)>& edit, const std::strin
   std::filesystem::remove(path);
 }
 
+TEST(Scenario, ObstacleMapIsLoaded) {
+  const Scenario s = load_scenario(kScenarios + "cooperative_panel_room.yaml");
+  ASSERT_TRUE(s.problem.obstacles);
+  EXPECT_EQ(s.problem.obstacles->size(), 32060u);
+  EXPECT_DOUBLE_EQ(s.problem.obstacles->resolution(), 0.05);
+  EXPECT_LT(s.problem.obstacles->boxes().size(), 100u);  // walls, table, panels: merged
+  EXPECT_DOUBLE_EQ(s.settings.obstacle_margin, 0.03);
+  // The self filter: both robots' spheres at the start and the panel's grip line.
+  EXPECT_GT(s.problem.obstacles->filter().balls.size(), 40u);
+}
+
 TEST(Scenario, Errors) {
+  const std::string room = std::string(TANDEM_SOURCE_DIR) + "/config/maps/room.bt";
+  expect_error([](YAML::Node& d) { d["obstacles"]["map"] = "/nonexistent.bt"; },
+               "field 'obstacles.map': /nonexistent.bt: cannot open the obstacle map");
+  expect_error(
+      [&](YAML::Node& d) {
+        d["obstacles"]["map"] = room;
+        d["obstacles"]["colour"] = "red";
+      },
+      "unknown key 'colour'");
+  expect_error(
+      [&](YAML::Node& d) {
+        d["obstacles"]["map"] = room;
+        d["obstacles"]["self_filter"] = -0.1;
+      },
+      "field 'obstacles.self_filter': value -0.1 out of range");
+  expect_error([](YAML::Node& d) { d["ocp"]["obstacle_margin"] = 2.0; },
+               "field 'ocp.obstacle_margin': value 2 out of range");
+  const auto garbage = std::filesystem::temp_directory_path() /
+                       ("tandem_garbage_" + std::to_string(::getpid()) + ".bt");
+  std::ofstream(garbage) << "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.05\ndata\nxx";
+  expect_error([&](YAML::Node& d) { d["obstacles"]["map"] = garbage.string(); },
+               "field 'obstacles.map': " + garbage.string() + ": corrupt tree data");
+  std::filesystem::remove(garbage);
   expect_error([](YAML::Node& d) { d["robot"] = 1; }, "unknown key 'robot'");
   expect_error([](YAML::Node& d) { d["ocp"]["cost"] = "fast"; },
                "field 'ocp.cost': 'fast': expected time (J1) or time_and_effort (J2)");
