@@ -54,8 +54,9 @@ std::size_t box(octomap::OcTree& tree, double x0, double y0, double z0, double x
 }
 
 // The room's +y wall and table near robot A (about 10k voxels), then clutter from x = 6 m on
-// until `voxels`.
-octomap::OcTree scaled_map(std::size_t voxels, std::size_t& actual) {
+// until `voxels`: blocks and wall pieces, or with `specks` single voxels (the worst case of the
+// merging: a box each).
+octomap::OcTree scaled_map(std::size_t voxels, bool specks, std::size_t& actual) {
   octomap::OcTree tree(kRes);
   actual = box(tree, -1.3, 0.75, 0.0, 3.3, 0.85, 2.5);
   actual += box(tree, 0.75, -1.45, 0.70, 1.35, -0.6, 0.75);
@@ -64,6 +65,10 @@ octomap::OcTree scaled_map(std::size_t voxels, std::size_t& actual) {
   while (actual < voxels) {
     const double x = 6.0 + kRes * cell(rng), y = -15.0 + kRes * cell(rng), z = kRes * height(rng);
     const double a = kRes * size(rng), b = kRes * size(rng), c = kRes * size(rng);
+    if (specks) {
+      actual += box(tree, x, y, z, x + kRes, y + kRes, z + kRes);
+      continue;
+    }
     switch (kind(rng)) {
       case 0:  // a block
         actual += box(tree, x, y, z, x + a, y + b, z + c);
@@ -159,9 +164,10 @@ int main(int argc, char** argv) {
       "obstacle rows | evaluation us |\n|---:|---:|---:|---:|---:|---:|---:|\n");
   const Evaluation none = time_evaluations(free.problem, free.settings);
   std::printf("| (no map) | - | - | - | %d | 0 | %.1f |\n", none.rows, 1e6 * none.seconds);
-  for (const std::size_t target : {10'000u, 100'000u, 1'000'000u}) {
+  for (const auto& [target, specks] : {std::pair{10'000u, false}, std::pair{100'000u, false},
+                                       std::pair{1'000'000u, false}, std::pair{1'000'000u, true}}) {
     std::size_t voxels = 0;
-    const octomap::OcTree tree = scaled_map(target, voxels);
+    const octomap::OcTree tree = scaled_map(target, specks, voxels);
     const tandem::octomap_t msg = octomap_message(tree, true, 0);
     std::vector<double> build;
     std::shared_ptr<const ObstacleMap> map;
@@ -173,8 +179,9 @@ int main(int argc, char** argv) {
     OcpProblem problem = free.problem;
     problem.obstacles = map;
     const Evaluation e = time_evaluations(problem, free.settings);
-    std::printf("| %zu | %zu | %zu | %.1f | %d | %d | %.1f |\n", map->size(), map->boxes().size(),
-                msg.data.size(), 1e3 * median(build), e.rows, e.rows - none.rows, 1e6 * e.seconds);
+    std::printf("| %zu%s | %zu | %zu | %.1f | %d | %d | %.1f |\n", map->size(),
+                specks ? " (specks)" : "", map->boxes().size(), msg.data.size(),
+                1e3 * median(build), e.rows, e.rows - none.rows, 1e6 * e.seconds);
   }
   return 0;
 }

@@ -1387,6 +1387,10 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
   }
   failed.message = internal::describe_transcription_problem(problem, settings);
   if (!failed.message.empty()) return nullptr;
+  if (problem.obstacles && settings.transcription == Transcription::kMultipleShooting) {
+    failed.message = "multiple shooting does not check obstacle maps: use collocation";
+    return nullptr;
+  }
   int phases = 0;
   for (const auto& r : robots)
     for (const auto& t : r.targets) {

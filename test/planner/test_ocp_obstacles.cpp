@@ -77,5 +77,21 @@ TEST(OcpObstacles, AStartWithinTheMarginIsRejected) {
   EXPECT_NE(s.message.find("the test map"), std::string::npos) << s.message;
 }
 
+TEST(OcpObstacles, MultipleShootingRejectsAMap) {
+  const auto robot = test::robot("robot_a");
+  octomap::OcTree tree(0.05);
+  box(tree, {2.0, 2.0, 0.0}, {2.1, 2.1, 1.0});
+  OcpProblem problem{{{&robot,
+                       *robot.home,
+                       {{robot.tcp_frames[0], test::reach_from_home(robot, {0.1, 0, 0}, 0)}}}},
+                     {},
+                     make_obstacle_map(tree)};
+  OcpSettings settings;
+  settings.transcription = Transcription::kMultipleShooting;
+  const OcpSolution s = solve_ocp(problem, settings);
+  EXPECT_EQ(s.status, OcpStatus::kInvalidStart);
+  EXPECT_EQ(s.message, "multiple shooting does not check obstacle maps: use collocation");
+}
+
 }  // namespace
 }  // namespace tandem::planner
