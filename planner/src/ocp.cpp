@@ -20,6 +20,7 @@
 #include "tandem/dynamics/hybrid_dynamics.hpp"
 #include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
+#include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/verification.hpp"
 
@@ -40,7 +41,10 @@ using Ipopt::Number;
 // rows, rigid, or 1 distance row, paper, then 3 orientation rows) at knots 1..K, then the sphere
 // pairs (11), self and inter-robot, of the active set: (knot, pair) rows, knots 1..K (knot 0 is the
 // fixed start). solve_ocp screens the pairs: only those close along the current trajectory enter,
-// and pairs found close after a solve are added before solving again.
+// and pairs found close after a solve are added before solving again. With an obstacle map, the
+// candidates after the sphere pairs are the robots' spheres against the map's boxes (candidate
+// pairs_.size() + s B + b for obstacle_spheres_[s] and box b of B), in the same rows and screened
+// alike.
 class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
@@ -119,6 +123,17 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
                 for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
                   pairs_.push_back(
                       {static_cast<int>(ra), static_cast<int>(rb), {&A, sa}, {&B, sb}});
+    // ---- obstacles (OcpProblem::obstacles) ----
+    if (problem.obstacles) {
+      obstacles_ = problem.obstacles;
+      obstacle_spheres_ = obstacle_spheres(problem);
+      obstacle_boxes_ = static_cast<int>(obstacles_->boxes().size());
+      if (static_cast<double>(obstacle_spheres_.size()) * obstacle_boxes_ + pairs_.size() >
+          std::numeric_limits<int>::max())
+        throw Error(obstacles_->source() + ": " + std::to_string(obstacle_boxes_) +
+                    " obstacle boxes are too many for the problem's spheres");
+    }
+    // ---- end obstacles ----
     grasp_row0_ = defect_rows_ + pose_rows_;
     for (const Grasp& grasp : problem.grasps)
       for (size_t h = 1; h < grasp.holders.size(); ++h) {
@@ -215,6 +230,19 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       if (!set_knot(x, k)) break;
       for (size_t p = 0; p < pairs_.size(); ++p)
         if (distance(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
+      // ---- obstacles: the boxes within the same distance beyond obstacle_margin ----
+      for (size_t s = 0; s < obstacle_spheres_.size(); ++s) {
+        const ObstacleSphere& o = obstacle_spheres_[s];
+        const auto r = static_cast<size_t>(o.robot);
+        const double reach = o.sphere.sphere().radius + settings_.obstacle_margin + threshold -
+                             settings_.collision_margin;
+        obstacles_->boxes_near(dynamics::sphere_center(*robots_[r].robot->model, ws_[r], o.sphere),
+                               std::min(reach, 1e6), near_boxes_);
+        for (const std::uint32_t b : near_boxes_)
+          rows.push_back(
+              {k, static_cast<int>(pairs_.size() + s * static_cast<size_t>(obstacle_boxes_) + b)});
+      }
+      // ---- end obstacles ----
     }
     return rows;
   }
@@ -400,6 +428,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
   }
 
+  /// How many of `rows` are obstacle rows.
+  int obstacle_rows(const std::vector<CollisionRow>& rows) const {
+    return static_cast<int>(std::count_if(
+        rows.begin(), rows.end(), [this](const CollisionRow& r) { return is_obstacle(r); }));
+  }
+
   /// The initial guess (see get_starting_point) as a vector.
   std::vector<Number> guess() {
     std::vector<Number> x(static_cast<size_t>(n_));
@@ -448,6 +482,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     internal::set_shared_bounds(
         settings_, K_, [this](int k) { return h_index(k); }, targets_, collision_row0_, m_, x_l,
         x_u, g_l, g_u);
+    for (size_t i = 0; i < active_.size(); ++i)  // obstacles
+      if (is_obstacle(active_[i]))
+        g_l[collision_row0_ + static_cast<int>(i)] = settings_.obstacle_margin;
     for (int k = 0; hs_ && k < K_; ++k)
       for (size_t r = 0; r < robots_.size(); ++r)
         for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
@@ -591,7 +628,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int i = 0; i < l.rows; ++i) g[link_row(k, l) + i] = l.value[i];
       }
     }
-    return for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); });
+    if (!for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); }))
+      return false;
+    return for_each_obstacle_row(
+        x, [&](int row, const ObstacleRow& o) { g[row] = obstacle_distance(o); });
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
@@ -649,7 +689,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         }
       }
     }
-    return for_each_collision_pair(x, [&](int, const Pair& p) {
+    const bool pairs_ok = for_each_collision_pair(x, [&](int, const Pair& p) {
       distance(p);  // gradients into gradient_[p.ra] (and gradient_[p.rb])
       for (int r : {p.ra, p.rb}) {
         for (Eigen::Index j = 0; j < gradient_[static_cast<size_t>(r)].size(); ++j)
@@ -657,6 +697,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         if (p.ra == p.rb) break;
       }
     });
+    return pairs_ok && for_each_obstacle_row(x, [&](int, const ObstacleRow& o) {
+             obstacle_distance(o);  // gradient into gradient_[robot]
+             const Eigen::VectorXd& grad = gradient_[static_cast<size_t>(o.sphere->robot)];
+             for (Eigen::Index j = 0; j < grad.size(); ++j) values[e++] = grad[j];
+           });
   }
 
   // Entries in the order of build_hessian_structure; repeated entries are summed by Ipopt.
@@ -722,9 +767,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (GraspLink& l : links_) add_link_hessian(l, lambda + link_row(k, l));
       while (next < active_.size() && active_[next].knot < k) ++next;
       for (; next < active_.size() && active_[next].knot == k; ++next) {
-        const Pair& pair = pairs_[static_cast<size_t>(active_[next].pair)];
         const double weight = lambda[collision_row0_ + static_cast<int>(next)];
         if (weight == 0.0) continue;
+        if (is_obstacle(active_[next])) {
+          add_obstacle_hessian(obstacle_row(active_[next]), weight);
+          continue;
+        }
+        const Pair& pair = pairs_[static_cast<size_t>(active_[next].pair)];
         const auto ra = static_cast<size_t>(pair.ra), rb = static_cast<size_t>(pair.rb);
         if (ra == rb)
           dynamics::add_sphere_distance_hessian(*robots_[ra].robot->model, ws_[ra], pair.a, pair.b,
@@ -820,6 +869,26 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         << settings_.collision_margin << " m)";
       return s.str();
     }
+    // ---- obstacles: the self filter removed what the robots touched when the map was taken,
+    // so this finds a margin wider than the filter, or robots that moved since ----
+    for (const ObstacleSphere& o : obstacle_spheres_) {
+      const auto r = static_cast<size_t>(o.robot);
+      const double radius = o.sphere.sphere().radius;
+      obstacles_->distance(dynamics::sphere_center(*robots_[r].robot->model, ws_[r], o.sphere),
+                           radius + settings_.obstacle_margin + 1.0, obstacle_query_);
+      const double d = obstacle_query_.distance - radius;
+      if (d >= settings_.obstacle_margin - 1e-9) continue;
+      const Eigen::Vector3d& c = obstacle_query_.closest;
+      std::ostringstream s;
+      s << "the start is within the obstacle margin: robot '"
+        << robots_[static_cast<size_t>(o.robot)].robot->name << "' sphere " << o.sphere.index
+        << " of group '" << o.sphere.group->name << "' is " << d
+        << " m from the occupied space at (" << c.x() << ", " << c.y() << ", " << c.z() << ") of "
+        << obstacles_->source() << " (obstacle_margin " << settings_.obstacle_margin
+        << " m, the map's self_filter " << obstacles_->options().self_filter << " m)";
+      return s.str();
+    }
+    // ---- end obstacles ----
     return "";
   }
 
@@ -1013,6 +1082,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool for_each_collision_pair(const Number* x, F f) {
     int knot = -1;
     for (size_t i = 0; i < active_.size(); ++i) {
+      if (is_obstacle(active_[i])) continue;  // for_each_obstacle_row
       if (active_[i].knot != knot) {
         knot = active_[i].knot;
         if (!set_knot(x, knot)) return false;
@@ -1021,6 +1091,65 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     }
     return true;
   }
+
+  // ---- obstacles ----
+  bool is_obstacle(const CollisionRow& row) const {
+    return row.pair >= static_cast<int>(pairs_.size());
+  }
+  /// An obstacle row's sphere and box.
+  struct ObstacleRow {
+    const ObstacleSphere* sphere;
+    const ObstacleBox* box;
+  };
+  ObstacleRow obstacle_row(const CollisionRow& row) const {
+    const auto c = static_cast<size_t>(row.pair) - pairs_.size();
+    const auto B = static_cast<size_t>(obstacle_boxes_);
+    return {&obstacle_spheres_[c / B], &obstacles_->boxes()[c % B]};
+  }
+
+  // As for_each_collision_pair, for the obstacle rows: f(row, obstacle row).
+  template <typename F>
+  bool for_each_obstacle_row(const Number* x, F f) {
+    int knot = -1;
+    for (size_t i = 0; i < active_.size(); ++i) {
+      if (!is_obstacle(active_[i])) continue;
+      if (active_[i].knot != knot) {
+        knot = active_[i].knot;
+        if (!set_knot(x, knot)) return false;
+      }
+      f(collision_row0_ + static_cast<int>(i), obstacle_row(active_[i]));
+    }
+    return true;
+  }
+
+  // Signed distance between the row's sphere surface and its box with the robots placed at the
+  // current knot; the gradient into gradient_[robot], the centre's query into obstacle_query_.
+  double obstacle_distance(const ObstacleRow& o) {
+    const auto r = static_cast<size_t>(o.sphere->robot);
+    const auto& model = *robots_[r].robot->model;
+    const dynamics::Sphere& sphere = o.sphere->sphere.sphere();
+    box_signed_distance(*o.box, dynamics::sphere_center(model, ws_[r], o.sphere->sphere),
+                        obstacle_query_);
+    dynamics::point_jacobian(model, ws_[r], o.sphere->sphere.group->frame, sphere.center,
+                             ws_[r].Jp_a);
+    gradient_[r].noalias() = ws_[r].Jp_a.transpose() * obstacle_query_.gradient;
+    return obstacle_query_.distance - sphere.radius;
+  }
+
+  // weight * d^2 / dq^2 of obstacle_distance(o) into its robot's block: J^T phi'' J + phi' . c''
+  // for phi the distance of the centre c(q) (J its point Jacobian).
+  void add_obstacle_hessian(const ObstacleRow& o, double weight) {
+    obstacle_distance(o);  // the query and J in Jp_a
+    const auto r = static_cast<size_t>(o.sphere->robot);
+    dynamics::Workspace& ws = ws_[r];
+    const Eigen::Matrix3d W = weight * obstacle_query_.hessian;
+    ws.Jp_b.noalias() = W * ws.Jp_a;
+    block_hessian_[r].noalias() += ws.Jp_a.transpose() * ws.Jp_b;
+    dynamics::add_point_hessian(*robots_[r].robot->model, ws, o.sphere->sphere.group->frame,
+                                o.sphere->sphere.sphere().center, weight * obstacle_query_.gradient,
+                                block_hessian_[r]);
+  }
+  // ---- end obstacles ----
 
   // Pose errors of every target at its knot into errors_; false on a non-finite iterate.
   bool target_errors(const Number* x) {
@@ -1178,12 +1307,19 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
             if (l.ri == l.rj) break;
           }
     for (size_t i = 0; i < active_.size(); ++i) {
+      if (is_obstacle(active_[i])) continue;  // below
       const Pair& pair = pairs_[static_cast<size_t>(active_[i].pair)];
       for (int r : {pair.ra, pair.rb}) {
         for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
           add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, r, j));
         if (pair.ra == pair.rb) break;
       }
+    }
+    for (size_t i = 0; i < active_.size(); ++i) {  // obstacles: one sphere's robot at the knot
+      if (!is_obstacle(active_[i])) continue;
+      const int r = obstacle_row(active_[i]).sphere->robot;
+      for (int j = 0; j < robots_[static_cast<size_t>(r)].robot->model->nv(); ++j)
+        add(collision_row0_ + static_cast<int>(i), q_index(active_[i].knot, r, j));
     }
   }
 
@@ -1287,6 +1423,13 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
+  // ---- obstacles ----
+  std::shared_ptr<const ObstacleMap> obstacles_;
+  std::vector<ObstacleSphere> obstacle_spheres_;
+  int obstacle_boxes_ = 0;                 ///< B, boxes of the map
+  ObstacleDistance obstacle_query_;        ///< scratch
+  std::vector<std::uint32_t> near_boxes_;  ///< scratch of the screening
+  // ---- end obstacles ----
 };
 
 // Empty when the robot's start and targets make a problem; otherwise what is wrong, in words.
@@ -1501,6 +1644,10 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
   }
   failed.message = internal::describe_transcription_problem(problem, settings);
   if (!failed.message.empty()) return nullptr;
+  if (problem.obstacles && settings.transcription == Transcription::kMultipleShooting) {
+    failed.message = "multiple shooting does not check obstacle maps: use collocation";
+    return nullptr;
+  }
   int phases = 0;
   for (const auto& r : robots)
     for (const auto& t : r.targets) {
@@ -1577,14 +1724,15 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
 }  // namespace
 
 Ipopt::SmartPtr<Ipopt::TNLP> make_ocp_nlp(const OcpProblem& problem, const OcpSettings& settings,
-                                          std::vector<double>& guess, std::string& error) {
+                                          std::vector<double>& guess, std::string& error,
+                                          double screening) {
   OcpSolution failed;
   Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = prepare_nlp(problem, settings, guess, failed);
   error = failed.message;
   if (!Ipopt::IsValid(nlp)) return nullptr;
   if (settings.transcription == Transcription::kMultipleShooting)
     return internal::make_shooting_nlp(problem, settings, nlp->trajectory(guess.data()), guess);
-  nlp->set_active(nlp->close_pairs(guess.data(), std::numeric_limits<double>::infinity()));
+  nlp->set_active(nlp->close_pairs(guess.data(), screening));
   return nlp;
 }
 
@@ -1671,6 +1819,7 @@ struct OcpSolver::Impl {
     solution.ipopt_status = static_cast<int>(status);
     solution.iterations = iterations;
     solution.collision_rows = static_cast<int>(nlp->active().size());
+    solution.obstacle_rows = nlp->obstacle_rows(nlp->active());
     solution.screening_rounds = rounds + 1;
     solved = succeeded(status);
     seen = true;

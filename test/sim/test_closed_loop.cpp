@@ -3,6 +3,8 @@
 // dropped states and a disturbance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "tandem/sim/closed_loop.hpp"
 
 namespace tandem::sim {
@@ -68,11 +70,15 @@ TEST(ClosedLoop, TheCooperativePanel) {
 TEST(ClosedLoop, GoalAfterGoalWithoutGrowingMemory) {
   const auto s = scenario("robot_a_point_to_point");
   ClosedLoopOptions o = options_for(s);
-  o.goals = 6;
+  o.goals = 10;
+  o.timeout = 100.0;
   const ClosedLoopResult r = run_closed_loop(s, o);
-  ASSERT_EQ(r.goals_reached, 6) << r.outcome;
-  // After the first round trip the allocator has what it needs.
-  EXPECT_LE(r.rss_kb.back(), r.rss_kb[1] + 2048) << "kB";
+  ASSERT_EQ(r.goals_reached, 10) << r.outcome;
+  // The allocator's footprint wanders by a few MB from goal to goal (NLPs of changing size);
+  // a leak of a MB a goal would lift the second half above the first.
+  const long first = *std::max_element(r.rss_kb.begin() + 1, r.rss_kb.begin() + 5);
+  const long second = *std::max_element(r.rss_kb.begin() + 5, r.rss_kb.end());
+  EXPECT_LE(second, first + 4096) << "kB";
 }
 
 }  // namespace

@@ -17,6 +17,8 @@
 
 namespace tandem::planner {
 
+class ObstacleMap;  // obstacle_map.hpp
+
 enum class Cost {
   kTime,           ///< J1 = t_f
   kTimeAndEffort,  ///< J2 = t_f + integral of u^T Q u, Q = effort_weight * I
@@ -65,6 +67,11 @@ struct Grasp {
 struct OcpProblem {
   std::vector<OcpRobot> robots;
   std::vector<Grasp> grasps;
+  /// Occupied space (OctoMap) that every robot's self-collision spheres keep
+  /// OcpSettings::obstacle_margin from at every knot after the start; none when null. Voxels the
+  /// robots and their workpieces occupy at the start are not obstacles (obstacle_filter.hpp).
+  std::shared_ptr<const ObstacleMap> obstacles =
+      nullptr;  // initialised: {robots, grasps} stays valid
 };
 
 /// The pose of grasp holder `holder` (>= 1) in the first holder's TCP frame: what the grasp
@@ -142,11 +149,15 @@ struct OcpSettings {
   /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
   /// more times. The answer is the full problem's: every pair stays constrained where it could
   /// become active.
+  /// Obstacle rows (a sphere against the occupied space at a knot) are screened alike, by their
+  /// distance beyond obstacle_margin against this distance beyond collision_margin.
   double screening_distance = 0.15;
   int max_screening_rounds = 5;
   /// Ipopt iterations at most in a warm re-solve (OcpSolver::resolve): a receding-horizon cycle
   /// that needs more keeps its last plan rather than run late.
   int warm_max_iterations = 30;
+  /// m, the least distance between robot spheres and occupied voxels (OcpProblem::obstacles).
+  double obstacle_margin = 0.02;
 };
 
 enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
@@ -158,6 +169,7 @@ struct OcpSolution {
   int ipopt_status = 0;                              ///< Ipopt's ApplicationReturnStatus
   int iterations = 0;        ///< Ipopt iterations, summed over the screening rounds
   int collision_rows = 0;    ///< collision constraints in the last round
+  int obstacle_rows = 0;     ///< of those, spheres against the obstacle map
   int screening_rounds = 0;  ///< solves run
   /// OcpSolver::resolve: started from the accepted solution shifted; and on the same NLP object.
   bool warm = false, reused_nlp = false;
