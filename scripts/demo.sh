@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# The demo from nothing: install, build (Release), run `tandem demo`.
+# The demo from nothing: install (with the Python venv of the plots), build (Release), run
+# `tandem demo`.
 # Usage: scripts/demo.sh [demo arguments]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-scripts/setup.sh
+scripts/setup.sh --tools
 cmake --preset release >/dev/null
 cmake --build --preset release --target tandem
 # OpenBLAS's threads only spin against MUMPS on small machines: one thread is faster.
