@@ -17,3 +17,16 @@ add_test(NAME net.netns_run_keeps_exit_code
 
 set_tests_properties(net.lcm_udpm_in_private_namespace net.netns_run_has_only_loopback
                      net.netns_run_keeps_exit_code PROPERTIES TIMEOUT 60)
+
+# --two-hosts: host 2 is another namespace, reached over the veth pair only, with the one-hop
+# URL; neither sees an interface of the host.
+add_test(NAME net.netns_run_two_hosts
+  COMMAND ${_netns_run} --two-hosts bash -c [=[
+    set -e
+    [[ $TANDEM_LCM_URL == *ttl=1 ]]
+    [[ "$(ls /sys/class/net | sort | xargs)" == "lo tandem0" ]]
+    $TANDEM_PEER_EXEC cat /proc/self/net/dev | grep -q tandem1
+    ! $TANDEM_PEER_EXEC cat /proc/self/net/dev | grep -q tandem0
+    echo two hosts ok]=])
+set_tests_properties(net.netns_run_two_hosts PROPERTIES PASS_REGULAR_EXPRESSION "two hosts ok"
+                     TIMEOUT 60)

@@ -55,3 +55,12 @@ foreach(case IN ITEMS robot_a:robot_a_point_to_point cooperative:cooperative_pan
   set_tests_properties(planner.processes_over_udpm_${scenario} PROPERTIES
     PASS_REGULAR_EXPRESSION "\n0 failed" TIMEOUT 300)
 endforeach()
+
+# The same with planner and simulator on two hosts of a LAN: two namespaces and a veth pair.
+add_test(NAME planner.processes_on_two_hosts_robot_a_point_to_point
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run --two-hosts $<TARGET_FILE:daemon_processes>
+    $<TARGET_FILE:tandem-planner> $<TARGET_FILE:tandem-sim>
+    ${PROJECT_SOURCE_DIR}/config/planner/robot_a.yaml
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml)
+set_tests_properties(planner.processes_on_two_hosts_robot_a_point_to_point PROPERTIES
+  PASS_REGULAR_EXPRESSION "\n0 failed" TIMEOUT 300)
