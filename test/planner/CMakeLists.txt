@@ -64,3 +64,14 @@ add_test(NAME planner.processes_on_two_hosts_robot_a_point_to_point
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml)
 set_tests_properties(planner.processes_on_two_hosts_robot_a_point_to_point PROPERTIES
   PASS_REGULAR_EXPRESSION "\n0 failed" TIMEOUT 300)
+
+# The recorded logs replayed by lcm-logplayer into the daemon process, over UDP multicast.
+foreach(log IN ITEMS malformed preempt)
+  add_test(NAME planner.logplayer_${log}
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+      ${CMAKE_CURRENT_SOURCE_DIR}/check_daemon_logplayer.py $<TARGET_FILE:tandem-planner>
+      ${PROJECT_SOURCE_DIR}/config/planner/robot_a.yaml ${PROJECT_SOURCE_DIR}/test/logs/${log}.lcm)
+  set_tests_properties(planner.logplayer_${log} PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
+    TIMEOUT 300)
+endforeach()
