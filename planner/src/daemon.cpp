@@ -77,6 +77,8 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
       states_(
           lcm, channels.state,
           [this](const tandem::robot_state_t& msg, const std::string&) {
+            last_state_ = std::chrono::steady_clock::now();
+            silence_reported_ = false;
             replanner_.on_state(msg);
             replanner_.update();
           },
@@ -89,7 +91,8 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
           [this](const std::string& error, const std::string& channel) {
             replanner_.on_bad_message(channel, error);
           }),
-      next_heartbeat_(std::chrono::steady_clock::now()) {}
+      next_heartbeat_(std::chrono::steady_clock::now()),
+      last_state_(next_heartbeat_) {}
 
 template <typename T>
 void PlannerDaemon::send(const std::string& channel, const T& msg) {
@@ -119,10 +122,17 @@ void PlannerDaemon::heartbeat() {
 }
 
 void PlannerDaemon::spin_once(int timeout_ms) {
-  if (lcm_.handleTimeout(timeout_ms) > 0)
+  const bool idle = lcm_.handleTimeout(timeout_ms) <= 0;
+  if (!idle)
     while (lcm_.handleTimeout(0) > 0) {
     }
   const auto now = std::chrono::steady_clock::now();
+  // Silence only when nothing is waiting: after a long solve the states queued meanwhile come.
+  const double silence = std::chrono::duration<double>(now - last_state_).count();
+  if (idle && !silence_reported_ && silence > replanner_.settings().state_timeout) {
+    replanner_.on_silence(silence);
+    silence_reported_ = true;
+  }
   if (heartbeat_thread_ || now < next_heartbeat_) return;
   next_heartbeat_ = now + std::chrono::seconds(1);
   heartbeat();

@@ -225,6 +225,11 @@ void Replanner::on_bad_message(const std::string& channel, const std::string& er
   report("bad message on " + channel + ": " + error);
 }
 
+void Replanner::on_silence(double seconds) {
+  report("no robot state received for " + str(seconds) + " s (wall time)" +
+         (state_ == Status::EXECUTING ? "; plan " + std::to_string(plan_id_) + " stays" : ""));
+}
+
 std::string Replanner::missing_states() const {
   for (size_t r = 0; r < robots_.size(); ++r) {
     if (!states_[r].valid) return "no state of robot '" + robots_[r]->name + "' yet";

@@ -75,3 +75,12 @@ foreach(log IN ITEMS malformed preempt)
     ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
     TIMEOUT 300)
 endforeach()
+
+# The simulator killed mid-goal and started again: stale states reported, a new goal reached.
+add_test(NAME planner.processes_with_a_simulator_restart
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:daemon_processes>
+    $<TARGET_FILE:tandem-planner> $<TARGET_FILE:tandem-sim>
+    ${PROJECT_SOURCE_DIR}/config/planner/robot_a.yaml
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml --restart-sim)
+set_tests_properties(planner.processes_with_a_simulator_restart PROPERTIES
+  PASS_REGULAR_EXPRESSION "\n0 failed" TIMEOUT 300)

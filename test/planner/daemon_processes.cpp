@@ -5,7 +5,11 @@
 // 0.01 rad), no published state is beyond a limit or in collision, the cooperative error stays
 // bounded, a heartbeat comes every second, and both processes stop cleanly on SIGTERM.
 //
-// Usage: daemon_processes TANDEM_PLANNER TANDEM_SIM PLANNER.yaml SCENARIO.yaml
+// With --restart-sim, the simulator is killed while the first goal runs and started again (its
+// robots back at their starts): the daemon reports the stale states, keeps its heartbeat, and
+// reaches a second goal from the new states.
+//
+// Usage: daemon_processes TANDEM_PLANNER TANDEM_SIM PLANNER.yaml SCENARIO.yaml [--restart-sim]
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -67,7 +71,8 @@ int stop(pid_t pid) {
 
 int main(int argc, char** argv) {
   using namespace tandem;
-  if (argc != 5 || !std::getenv("TANDEM_LCM_URL")) {
+  const bool restart = argc == 6 && std::string(argv[5]) == "--restart-sim";
+  if ((argc != 5 && !restart) || !std::getenv("TANDEM_LCM_URL")) {
     std::fprintf(stderr,
                  "usage (through tools/netns-run): %s PLANNER SIM PLANNER.yaml "
                  "SCENARIO.yaml\n",
@@ -110,29 +115,51 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> sim_args = words(std::getenv("TANDEM_PEER_EXEC"));
   for (const char* a : {argv[2], argv[4]}) sim_args.push_back(a);
-  const pid_t sim = spawn(sim_args);
+  pid_t sim = spawn(sim_args);
   const pid_t daemon = spawn({argv[1], argv[3]});
   spin_for(30.0, [&] {
     return !heartbeats.empty() && !states.front().empty() && !states.back().empty();
   });
   check(!heartbeats.empty() && !states.front().empty(), "daemon and simulator are up");
 
-  const int64_t sent = states.front().empty() ? 0 : states.front().back().utime;
-  const std::vector<std::uint8_t> goal =
-      messaging::encode_to_vector(planner::goal_message(scenario.problem, 7, sent));
-  lcm.publish("TANDEM_GOAL", goal.data(), static_cast<unsigned>(goal.size()));
+  int64_t goal_id = 7;
+  int64_t sent = 0;
+  auto send_goal = [&] {
+    sent = states.front().empty() ? 0 : states.front().back().utime;
+    const std::vector<std::uint8_t> goal =
+        messaging::encode_to_vector(planner::goal_message(scenario.problem, goal_id, sent));
+    lcm.publish("TANDEM_GOAL", goal.data(), static_cast<unsigned>(goal.size()));
+  };
+  send_goal();
+  if (restart) {
+    spin_for(0.6, [] { return false; });
+    kill(sim, SIGKILL);
+    waitpid(sim, nullptr, 0);
+    const size_t before = statuses.size();
+    spin_for(1.5, [] { return false; });
+    bool stale = false;
+    for (size_t i = before; i < statuses.size(); ++i)
+      stale |= statuses[i].message.find("no robot state received") != std::string::npos;
+    check(stale, "the daemon reports that states stopped coming");
+    for (auto& r : states) r.clear();
+    sim = spawn(sim_args);
+    spin_for(30.0, [&] { return !states.front().empty() && !states.back().empty(); });
+    check(!states.front().empty(), "the simulator is up again");
+    goal_id = 8;
+    send_goal();
+  }
   auto reached = [&] {
     for (const auto& s : statuses)
-      if (s.goal_id == 7 && (s.state == tandem::planner_status_t::REACHED ||
-                             s.state == tandem::planner_status_t::FAILED))
+      if (s.goal_id == goal_id && (s.state == tandem::planner_status_t::REACHED ||
+                                   s.state == tandem::planner_status_t::FAILED))
         return true;
     return false;
   };
   spin_for(60.0, reached);
   bool ok = false;
   for (const auto& s : statuses)
-    ok |= s.goal_id == 7 && s.state == tandem::planner_status_t::REACHED;
-  check(ok, "the daemon reports goal 7 reached");
+    ok |= s.goal_id == goal_id && s.state == tandem::planner_status_t::REACHED;
+  check(ok, "the daemon reports goal " + std::to_string(goal_id) + " reached");
   spin_for(0.3, [] { return false; });  // the states after it
 
   const int planner_exit = stop(daemon);

@@ -68,6 +68,9 @@ class PlannerDaemon : public ReplannerSink {
   std::atomic<bool> heartbeat_thread_{false};
   std::mutex publish_mutex_;
   std::chrono::steady_clock::time_point next_heartbeat_;
+  /// When the last state arrived, and whether its absence since was reported.
+  std::chrono::steady_clock::time_point last_state_;
+  bool silence_reported_ = false;
   tandem::planner_status_t last_status_{};
 };
 

@@ -70,11 +70,15 @@ class Replanner {
   void on_goal(const tandem::goal_t& msg);
   /// A message that could not be decoded: a status message names it.
   void on_bad_message(const std::string& channel, const std::string& error);
+  /// No state has arrived for `seconds` of wall time (the robots' clock stands still without
+  /// states, so only the transport can tell): a status message says so.
+  void on_silence(double seconds);
   /// Runs what is due at the newest state's time: the solve of a new goal, a re-solve, the check
   /// that the goal is reached, a status message.
   void update();
 
   int8_t state() const { return state_; }
+  const ReplannerSettings& settings() const { return settings_; }
   int64_t plan_id() const { return plan_id_; }
   int64_t goal_id() const { return goal_id_; }
   /// Wall times (s) and Ipopt iterations of every re-solve and cold solve so far.
