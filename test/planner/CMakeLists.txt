@@ -84,3 +84,13 @@ add_test(NAME planner.processes_with_a_simulator_restart
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml --restart-sim)
 set_tests_properties(planner.processes_with_a_simulator_restart PROPERTIES
   PASS_REGULAR_EXPRESSION "\n0 failed" TIMEOUT 300)
+
+# A flood: the malformed log played 50 times too fast.
+add_test(NAME planner.logplayer_flood
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_daemon_logplayer.py $<TARGET_FILE:tandem-planner>
+    ${PROJECT_SOURCE_DIR}/config/planner/robot_a.yaml ${PROJECT_SOURCE_DIR}/test/logs/malformed.lcm
+    --flood 50)
+set_tests_properties(planner.logplayer_flood PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
+  TIMEOUT 300)

@@ -3,8 +3,12 @@ processes over UDP multicast (run it through tools/netns-run): every bad input o
 status naming it (the log's JSON listing says which words), plans have increasing ids, start
 after the state they were made from (a state of the log), and the daemon stops cleanly.
 
-Usage: check_daemon_logplayer.py TANDEM_PLANNER PLANNER.yaml LOG.lcm (generated types on
-PYTHONPATH)
+With --flood SPEED the log is played SPEED times too fast, a flood of messages: the daemon
+must survive it (heartbeats on time, a clean stop); messages may be dropped by the network then,
+so the statuses are not checked one by one.
+
+Usage: check_daemon_logplayer.py TANDEM_PLANNER PLANNER.yaml LOG.lcm [--flood SPEED] (generated
+types on PYTHONPATH)
 """
 import json
 import os
@@ -19,6 +23,7 @@ import lcm
 import tandem as msgs
 
 planner_bin, config, log_file = sys.argv[1:4]
+flood = float(sys.argv[5]) if len(sys.argv) == 6 and sys.argv[4] == "--flood" else None
 url = os.environ["TANDEM_LCM_URL"]
 listing = json.load(open(log_file[:-len(".lcm")] + ".json"))
 
@@ -50,17 +55,27 @@ daemon = subprocess.Popen([planner_bin, config])
 spin(30, lambda: heartbeats)
 check(bool(heartbeats), "the daemon is up (a heartbeat)")
 # Listening all along: a socket left unread would overflow with the log's own messages.
-play = subprocess.Popen(["lcm-logplayer", "-l", url, log_file], stdout=subprocess.DEVNULL)
+play = subprocess.Popen(["lcm-logplayer", "-l", url, "-s", str(flood or 1.0), log_file],
+                        stdout=subprocess.DEVNULL)
 spin(60, lambda: play.poll() is not None)
 check(play.wait() == 0, "lcm-logplayer played the log")
 # Until the daemon has caught up with the log's last states (it solves as they come).
 last = max(e["utime"] for e in listing["events"] if e["channel"] == "TANDEM_ROBOT_STATE")
-spin(30, lambda: any(s.utime >= last - 100_000 for s in statuses))
+if flood:
+    beats = len(heartbeats)
+    spin(2.2)
+    check(len(heartbeats) >= beats + 2, "heartbeats go on after the flood")
+else:
+    spin(30, lambda: any(s.utime >= last - 100_000 for s in statuses))
 spin(0.5)
 daemon.send_signal(signal.SIGTERM)
 check(daemon.wait(10) == 0, "tandem-planner stops cleanly on SIGTERM")
 
 texts = [s.message.lower() for s in statuses]
+check(bool(statuses), f"{len(statuses)} status messages")
+if flood:
+    print(f"{failures} failed")
+    sys.exit(1 if failures else 0)
 for event in listing["events"]:
     for word in event.get("status_names", []):
         check(any(word.lower() in t for t in texts),
