@@ -20,6 +20,7 @@ add_subdirectory(sim)
 add_subdirectory(config)
 add_subdirectory(tools)
 add_subdirectory(bench)
+add_subdirectory(apps)
 
 # The code is formatted with the one .clang-format at the root.
 find_program(TANDEM_CLANG_FORMAT clang-format REQUIRED)

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include <sys/wait.h>
+
 #include "commands.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/sim/closed_loop.hpp"
@@ -12,9 +14,11 @@ namespace tandem::cli {
 namespace {
 
 const char* kUsage =
-    "usage: tandem demo [--scenario FILE.yaml] [--out DIR] [--no-plots]\n"
+    "usage: tandem demo [--scenario FILE.yaml] [--out DIR] [--no-plots] [--processes]\n"
     "  the planner daemon and the mock robots in one process over memq://, driving the\n"
-    "  scenario (default: the cooperative panel) to its goal; writes DIR/demo.lcm and plots\n";
+    "  scenario (default: the cooperative panel) to its goal; writes DIR/demo.lcm and plots.\n"
+    "  --processes: tandem-planner, tandem-sim, lcm-logger and tools/tandem-goal as processes\n"
+    "  over UDP multicast in a private network namespace (tools/netns-run), in real time\n";
 
 }  // namespace
 
@@ -22,7 +26,7 @@ const char* kUsage =
 int demo_command(const Args& args) {
   std::string scenario_file = std::string(TANDEM_CONFIG_DIR) + "/scenarios/cooperative_panel.yaml";
   std::string out = "demo-output";
-  bool plots = true;
+  bool plots = true, processes = false;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--scenario" && i + 1 < args.size())
       scenario_file = args[++i];
@@ -30,10 +34,26 @@ int demo_command(const Args& args) {
       out = args[++i];
     else if (args[i] == "--no-plots")
       plots = false;
+    else if (args[i] == "--processes")
+      processes = true;
     else {
       std::cerr << kUsage;
       return 2;
     }
+  }
+  if (processes) {
+    // The planner YAML of the scenario's robots: both robots, or robot A alone.
+    const planner::Scenario s = planner::load_scenario(scenario_file);
+    const std::string config = std::string(TANDEM_CONFIG_DIR) + "/planner/" +
+                               (s.problem.robots.size() > 1 ? "cooperative" : "robot_a") + ".yaml";
+    const std::string tools = TANDEM_TOOLS_DIR;
+    const std::string command = tools + "/netns-run " + tools + "/demo-processes '" +
+                                TANDEM_PLANNER_BIN + "' '" + TANDEM_SIM_BIN + "' '" +
+                                scenario_file + "' '" + config + "' '" + out + "'";
+    std::printf("tandem demo --processes: %s\n", command.c_str());
+    std::fflush(stdout);
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
   }
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
   std::filesystem::create_directories(out);

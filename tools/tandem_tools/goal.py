@@ -16,6 +16,7 @@ bad input.
 import argparse
 import math
 import os
+import select
 import time
 
 import lcm
@@ -253,6 +254,11 @@ def main(argv=None):
     ap.add_argument("--url", help="LCM URL (default: $TANDEM_LCM_URL)")
     ap.add_argument("--print", action="store_true", help="print the message")
     ap.add_argument("--dry-run", action="store_true", help="do not send (no URL needed)")
+    ap.add_argument("--wait", metavar="S", type=float,
+                    help="wait up to S seconds for the planner's verdict on the goal (status on "
+                         "--status-channel): exit 0 when it is reached, 1 otherwise")
+    ap.add_argument("--status-channel", default="TANDEM_PLANNER_STATUS",
+                    help="default: %(default)s")
     ap.set_defaults(poses=[])
     args = ap.parse_args(argv)
 
@@ -277,6 +283,30 @@ def main(argv=None):
             bus = lcm.LCM(url)
         except RuntimeError as e:
             raise InputError(f"LCM URL '{url}': {e}") from None
+        verdicts = []
+        if args.wait is not None:
+            bus.subscribe(args.status_channel,
+                          lambda channel, raw: verdicts.append(msgs.planner_status_t.decode(raw)))
         bus.publish(args.channel, message.encode())
         print(f"sent {describe(message)} on {args.channel}")
+        if args.wait is not None:
+            return wait_for_verdict(bus, verdicts, message.goal_id, args.wait)
     return 0
+
+
+def wait_for_verdict(bus, statuses, goal_id, seconds):
+    """Exit status 0 once the planner reports goal_id reached, 1 when it fails, refuses or is
+    silent for `seconds`."""
+    done = {msgs.planner_status_t.REACHED: "reached", msgs.planner_status_t.FAILED: "failed",
+            msgs.planner_status_t.REJECTED: "rejected"}
+    end = time.time() + seconds
+    while time.time() < end:
+        if select.select([bus.fileno()], [], [], 0.05)[0]:
+            bus.handle()
+        for s in statuses:
+            if s.goal_id == goal_id and s.state in done:
+                print(s.message or f"goal {goal_id} {done[s.state]}")
+                return 0 if s.state == msgs.planner_status_t.REACHED else 1
+        statuses.clear()
+    print(f"goal {goal_id}: no verdict within {seconds:g} s")
+    return 1

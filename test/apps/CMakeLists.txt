@@ -1,0 +1,13 @@
+# The README's main command: the real-time loop to the goal, in one process over memq:// and as
+# separate processes over UDP multicast in a private network namespace.
+add_test(NAME apps.demo_cooperative_panel
+  COMMAND tandem demo --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/demo)
+set_tests_properties(apps.demo_cooperative_panel PROPERTIES
+  ENVIRONMENT "OPENBLAS_NUM_THREADS=1"
+  PASS_REGULAR_EXPRESSION "goal 1 reached.*cooperative error" TIMEOUT 600)
+add_test(NAME apps.demo_processes_robot_a
+  COMMAND tandem demo --processes --out ${CMAKE_CURRENT_BINARY_DIR}/demo_processes
+    --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml)
+set_tests_properties(apps.demo_processes_robot_a PROPERTIES
+  ENVIRONMENT "OPENBLAS_NUM_THREADS=1;PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}"
+  PASS_REGULAR_EXPRESSION "goal 1 reached.*tcp_paths.png" TIMEOUT 600)
