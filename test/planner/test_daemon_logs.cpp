@@ -55,7 +55,8 @@ struct Replay {
   std::set<int64_t> state_utimes;
 };
 
-Replay replay(const std::string& name, const std::vector<std::string>& robots) {
+Replay replay(const std::string& name, const std::vector<std::string>& robots,
+              const ReplannerSettings& settings = {}) {
   const std::string dir = std::string(TANDEM_SOURCE_DIR) + "/test/logs/";
   std::vector<std::unique_ptr<description::RobotDescription>> owned;
   std::vector<const description::RobotDescription*> descriptions;
@@ -66,7 +67,6 @@ Replay replay(const std::string& name, const std::vector<std::string>& robots) {
     descriptions.push_back(owned.back().get());
   }
   lcm::LCM lcm("memq://");
-  ReplannerSettings settings;
   PlannerDaemon daemon(lcm, descriptions, settings);
   Replay r;
   messaging::CheckedSubscriber<tandem::trajectory_t> plans(
@@ -173,6 +173,20 @@ TEST(DaemonLogs, TheCooperativePlanFitsOneDatagram) {
   ASSERT_FALSE(r.out.plans.empty());
   expect_consistent_plans(r, {"robot_a", "robot_b"});
   for (const auto& p : r.out.plans) EXPECT_LT(messaging::encode_to_vector(p).size(), 65000u);
+}
+
+// A goal the solver cannot finish (here: no time for it) fails with a status saying why, and no
+// plan is published.
+TEST(DaemonLogs, ASolverFailureIsReportedAndPublishesNothing) {
+  ReplannerSettings settings;
+  settings.cold_time_limit = 1e-6;
+  const Replay r = replay("goal_robot_a", {"robot_a"}, settings);
+  EXPECT_TRUE(r.out.plans.empty());
+  bool failed = false;
+  for (const auto& s : r.out.statuses)
+    failed |= s.state == tandem::planner_status_t::FAILED &&
+              s.message.find("out of time") != std::string::npos && s.goal_id == 1;
+  EXPECT_TRUE(failed);
 }
 
 }  // namespace
