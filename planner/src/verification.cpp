@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "tandem/dynamics/collision.hpp"
+#include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
@@ -287,6 +288,46 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
     }
   }
   return v;
+}
+
+Verification verify_motion(const OcpProblem& problem, double period,
+                           const std::vector<std::vector<Eigen::VectorXd>>& q,
+                           const std::vector<std::vector<Eigen::VectorXd>>& qd) {
+  if (q.size() != problem.robots.size() || qd.size() != q.size() || q.empty() ||
+      q.front().size() < 2)
+    throw Error("verify_motion: states of every robot, two samples at least, are needed");
+  OcpSolution motion;
+  const auto n = static_cast<Eigen::Index>(q.front().size());
+  motion.times = Eigen::VectorXd::LinSpaced(n, 0.0, period * static_cast<double>(n - 1));
+  motion.t_opt = motion.times[n - 1];
+  motion.phase_durations = Eigen::VectorXd::Constant(1, motion.t_opt);
+  for (size_t r = 0; r < q.size(); ++r) {
+    const auto nv = problem.robots[r].robot->model->nv();
+    if (static_cast<Eigen::Index>(q[r].size()) != n || qd[r].size() != q[r].size())
+      throw Error("verify_motion: robots sampled at different instants");
+    Eigen::MatrixXd Q(n, nv), QD(n, nv);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      Q.row(k) = q[r][static_cast<size_t>(k)].transpose();
+      QD.row(k) = qd[r][static_cast<size_t>(k)].transpose();
+    }
+    motion.q.push_back(Q);
+    motion.qd.push_back(QD);
+    motion.qdd.push_back(Eigen::MatrixXd::Zero(n, nv));
+    motion.u.push_back(motion.qdd.back());
+  }
+  OcpProblem end = problem;
+  for (auto& r : end.robots) {
+    int last = 0;
+    for (const auto& t : r.targets) last = std::max(last, t.waypoint);
+    std::vector<FrameTarget> targets;
+    for (auto t : r.targets)
+      if (t.waypoint == last) {
+        t.waypoint = 0;
+        targets.push_back(t);
+      }
+    r.targets = targets;
+  }
+  return verify(end, motion, 1);
 }
 
 }  // namespace tandem::planner

@@ -166,39 +166,8 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   result.heartbeats = daemon.heartbeats();
   result.wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
 
-  if (q.front().empty()) return result;
-  planner::OcpSolution executed;
-  const auto n = static_cast<Eigen::Index>(q.front().size());
-  executed.times = Eigen::VectorXd::LinSpaced(n, sample, sample * static_cast<double>(n));
-  executed.times.array() -= sample;
-  executed.t_opt = executed.times[n - 1];
-  executed.phase_durations = Eigen::VectorXd::Constant(1, executed.t_opt);
-  for (size_t r = 0; r < robots.size(); ++r) {
-    const auto nv = q[r].front().size();
-    Eigen::MatrixXd Q(n, nv), QD(n, nv), QDD = Eigen::MatrixXd::Zero(n, nv);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      Q.row(k) = q[r][static_cast<size_t>(k)].transpose();
-      QD.row(k) = qd[r][static_cast<size_t>(k)].transpose();
-    }
-    executed.q.push_back(Q);
-    executed.qd.push_back(QD);
-    executed.qdd.push_back(QDD);
-    executed.u.push_back(QDD);
-  }
-  planner::OcpProblem problem = scenario.problem;
-  // The last waypoint's targets only: the executed motion has one phase.
-  for (auto& r : problem.robots) {
-    int last = 0;
-    for (const auto& t : r.targets) last = std::max(last, t.waypoint);
-    std::vector<planner::FrameTarget> end;
-    for (auto t : r.targets)
-      if (t.waypoint == last) {
-        t.waypoint = 0;
-        end.push_back(t);
-      }
-    r.targets = end;
-  }
-  result.executed = planner::verify(problem, executed, 1);
+  if (q.front().size() < 2) return result;
+  result.executed = planner::verify_motion(scenario.problem, sample, q, qd);
   return result;
 }
 

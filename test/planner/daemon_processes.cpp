@@ -188,14 +188,13 @@ int main(int argc, char** argv) {
         slot.resize(states.size(), nullptr);
         slot[r] = &s;
       }
-  planner::OcpSolution executed;
-  std::vector<std::vector<Eigen::VectorXd>> q(states.size());
-  std::vector<double> times;
+  std::vector<std::vector<Eigen::VectorXd>> q(states.size()), qd(states.size());
+  size_t samples = 0;
   for (const auto& [utime, slot] : by_time) {
     bool all = true;
     for (const auto* s : slot) all &= s != nullptr;
     if (!all) continue;
-    times.push_back(1e-6 * static_cast<double>(utime - sent));
+    ++samples;
     for (size_t r = 0; r < slot.size(); ++r) {
       planner::OcpSolution one;
       tandem::robot_trajectory_t entry{};
@@ -209,40 +208,20 @@ int main(int argc, char** argv) {
       entry.qdd = {std::vector<double>(slot[r]->q.size(), 0.0)};
       entry.tau = entry.qdd;
       const auto& model = *scenario.problem.robots[r].robot->model;
-      if (!planner::plan_from_message(entry, model, one).empty()) continue;
+      if (!planner::plan_from_message(entry, model, one).empty()) return 1;
       q[r].push_back(one.q[0].row(0).transpose());
+      qd[r].push_back(one.qd[0].row(0).transpose());
     }
   }
-  check(times.size() > 100, std::to_string(times.size()) + " common state times after the goal");
-  if (times.size() < 2) return 1;
-  // Resampled uniformly for verify (states come at 200 Hz, a few may be missing).
-  const auto n = static_cast<Eigen::Index>(times.size());
-  executed.times = Eigen::VectorXd::LinSpaced(n, 0.0, times.back());
-  executed.t_opt = times.back();
-  executed.phase_durations = Eigen::VectorXd::Constant(1, executed.t_opt);
-  for (size_t r = 0; r < q.size(); ++r) {
-    const auto nv = q[r].front().size();
-    Eigen::MatrixXd Q(n, nv);
-    for (Eigen::Index k = 0; k < n; ++k) Q.row(k) = q[r][static_cast<size_t>(k)].transpose();
-    executed.q.push_back(Q);
-    executed.qd.push_back(Eigen::MatrixXd::Zero(n, nv));  // velocities: checked below
-    executed.qdd.push_back(Eigen::MatrixXd::Zero(n, nv));
-    executed.u.push_back(Eigen::MatrixXd::Zero(n, nv));
-  }
-  planner::OcpProblem problem = scenario.problem;
-  for (auto& r : problem.robots) {
-    int last = 0;
-    for (const auto& t : r.targets) last = std::max(last, t.waypoint);
-    std::vector<planner::FrameTarget> end;
-    for (auto t : r.targets)
-      if (t.waypoint == last) end.push_back({t.frame, t.pose, t.orientation, 0});
-    r.targets = end;
-  }
-  const planner::Verification v = planner::verify(problem, executed, 1);
+  check(samples > 100, std::to_string(samples) + " common state times after the goal");
+  if (samples < 2) return 1;
+  // At 200 Hz; a state the network dropped shortens the time axis a little, no more.
+  const planner::Verification v = planner::verify_motion(scenario.problem, 0.005, q, qd);
   check(v.terminal_position_error <= 1e-3 && v.terminal_orientation_error <= 1e-2,
         "final TCP poses " + std::to_string(v.terminal_position_error) + " m, " +
             std::to_string(v.terminal_orientation_error) + " rad from the targets");
-  check(v.max_bound_violation <= 1e-9, "positions within the limits (" + v.bound_where + ")");
+  check(v.max_bound_violation <= 1e-9,
+        "positions and velocities within the limits (" + v.bound_where + ")");
   check(v.min_collision_distance >= -1e-3, "no collision: closest spheres " +
                                                std::to_string(v.min_collision_distance) + " m, " +
                                                v.collision_where);

@@ -87,12 +87,19 @@ TEST(OcpSolver, WarmResolvesFromThePlanFollowItsTailInFewerIterations) {
   EXPECT_EQ(again.status, OcpStatus::kSolved) << again.message;
 }
 
-TEST(OcpSolver, RecoversFromADisturbance) {
+// Robot A's point-to-point solved and accepted.
+class AcceptedReach : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
+    solver.accept();
+  }
   const Scenario sc = scenario("robot_a_point_to_point");
-  OcpSolver solver(sc.settings);
+  OcpSolver solver{sc.settings};
   const OcpSolution cold = solver.solve(sc.problem);
-  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
-  solver.accept();
+};
+
+TEST_F(AcceptedReach, RecoversFromADisturbance) {
   std::vector<Eigen::VectorXd> q, qd;
   states_at(cold, 0.2, q, qd);
   q[0].tail(6).array() += 0.02;  // the arm knocked aside
@@ -123,12 +130,7 @@ TEST(OcpSolver, DropsTheWaypointsPassed) {
   expect_feasible(solver.problem(), warm);
 }
 
-TEST(OcpSolver, StopsAtItsDeadlineAndKeepsTheAcceptedSolution) {
-  const Scenario sc = scenario("robot_a_point_to_point");
-  OcpSolver solver(sc.settings);
-  const OcpSolution cold = solver.solve(sc.problem);
-  ASSERT_EQ(cold.status, OcpStatus::kSolved) << cold.message;
-  solver.accept();
+TEST_F(AcceptedReach, StopsAtItsDeadlineAndKeepsTheAcceptedSolution) {
   std::vector<Eigen::VectorXd> q, qd;
   states_at(cold, 0.1, q, qd);
   q[0].tail(6).array() += 0.05;

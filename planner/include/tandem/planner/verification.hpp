@@ -53,6 +53,14 @@ inline constexpr double kObstacleReach = 0.3;
 /// Verifies `solution` of the problem `robots` at `resample` points per interval.
 Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample = 10);
 
+/// What robots did, as opposed to what was planned: per robot, states sampled at the same
+/// instants, `period` s apart (q[r][k], qd[r][k]; no accelerations: unchecked), verified against
+/// the problem's limits, collisions and grasps, and the end against the targets of its last
+/// waypoint.
+Verification verify_motion(const OcpProblem& problem, double period,
+                           const std::vector<std::vector<Eigen::VectorXd>>& q,
+                           const std::vector<std::vector<Eigen::VectorXd>>& qd);
+
 /// The transcription's interpolant at time t (s, within [0, t_opt]): positions, velocities and
 /// accelerations of robot r. Trapezoidal: accelerations linear between knots, velocities their
 /// integral, positions the cubic Hermite of the knot positions and velocities. Hermite-Simpson:
