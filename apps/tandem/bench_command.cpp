@@ -149,8 +149,7 @@ int replan(const std::string& config, int goals) {
     const planner::Scenario scenario =
         planner::load_scenario(config + "/scenarios/" + name + ".yaml");
     sim::ClosedLoopOptions options;
-    options.planner.ocp = scenario.settings;
-    options.planner.ocp.limit_scale = 0.95;
+    options.planner.ocp = planner::replanning(scenario.settings);
     options.goals = goals;
     options.timeout = 10.0 * goals;
     const sim::ClosedLoopResult r = sim::run_closed_loop(scenario, options);

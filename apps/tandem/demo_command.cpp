@@ -58,8 +58,7 @@ int demo_command(const Args& args) {
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
   std::filesystem::create_directories(out);
   sim::ClosedLoopOptions options;
-  options.planner.ocp = scenario.settings;
-  options.planner.ocp.limit_scale = 0.95;
+  options.planner.ocp = planner::replanning(scenario.settings);
   // Re-solves every 0.1 s, each within the period: the cooperative NLP's iterations take about
   // 30 ms here (release, one thread), so a 50 ms period would leave room for one.
   options.planner.period = 0.1;

@@ -860,7 +860,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     if (!set_knot(x, 0)) return "the start is not finite";
     for (const Pair& p : pairs_) {
       const double d = distance(p);
-      if (d >= settings_.collision_margin - 1e-9) continue;
+      if (d >= settings_.collision_margin - settings_.start_overlap - 1e-9) continue;
       std::ostringstream s;
       s << "the start is in collision: robot '" << robots_[static_cast<size_t>(p.ra)].robot->name
         << "' sphere " << p.a.index << " of group '" << p.a.group->name << "' and robot '"

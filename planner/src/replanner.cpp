@@ -62,6 +62,12 @@ void target_error(const OcpRobot& r, const Eigen::VectorXd& q, int w, double& po
 
 }  // namespace
 
+OcpSettings replanning(OcpSettings s) {
+  s.limit_scale = 0.95;
+  s.start_overlap = 2e-3;
+  return s;
+}
+
 Replanner::Replanner(std::vector<const description::RobotDescription*> robots,
                      const ReplannerSettings& settings, ReplannerSink& sink)
     : robots_(std::move(robots)), settings_(settings), sink_(sink), solver_(settings.ocp) {

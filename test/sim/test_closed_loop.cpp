@@ -17,8 +17,7 @@ planner::Scenario scenario(const std::string& name) {
 
 ClosedLoopOptions options_for(const planner::Scenario& s) {
   ClosedLoopOptions o;
-  o.planner.ocp = s.settings;
-  o.planner.ocp.limit_scale = 0.95;
+  o.planner.ocp = planner::replanning(s.settings);
   // Deadlines of a sanitizer build: the loop is lockstep, so they change no state, only which
   // re-solves finish.
   o.planner.deadline_fraction = 4.0;

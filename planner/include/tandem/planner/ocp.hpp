@@ -141,6 +141,11 @@ struct OcpSettings {
   /// Sphere constraints between the inter-robot spheres of every pair of robots, at every knot.
   bool inter_robot_collision = true;
   double collision_margin = 0.0;  ///< m, the least distance between sphere surfaces
+  /// m by which a start may come closer than the margin: a replanner's starts are measured
+  /// states, which track plans that run along active sphere constraints a little inside them
+  /// (robot A ended a goal 0.06 mm inside, and its next goal was refused). Knots after the start
+  /// keep the margin.
+  double start_overlap = 0.0;
   /// The velocity and acceleration limits the OCP keeps at the knots, as a fraction of the
   /// robots': below 1 it leaves room for the velocities trapezoidal collocation lets bulge
   /// between knots (up to 6 % measured on re-solves) and for tracking errors.

@@ -22,17 +22,16 @@
 
 namespace tandem::planner {
 
+/// `s` as the replanner solves it: within 95 % of the velocity and acceleration limits, the
+/// true ones a margin for the velocities that bulge between knots and for tracking errors, and
+/// with starts (measured states) allowed 2 mm inside the sphere margin.
+OcpSettings replanning(OcpSettings s);
+
 struct ReplannerSettings {
-  /// The OCP of every solve. limit_scale below 1 leaves the robots' true limits as a margin
-  /// for the velocities that bulge between knots and for tracking errors.
-  OcpSettings ocp = [] {
-    OcpSettings s;
-    s.limit_scale = 0.95;
-    return s;
-  }();
-  double period = 0.05;            ///< s of robot time between re-solves
-  double deadline_fraction = 0.8;  ///< a re-solve may take this fraction of the period (wall)
-  double cold_time_limit = 5.0;    ///< s of wall time for the solve of a new goal
+  OcpSettings ocp = replanning({});  ///< the OCP of every solve
+  double period = 0.05;              ///< s of robot time between re-solves
+  double deadline_fraction = 0.8;    ///< a re-solve may take this fraction of the period (wall)
+  double cold_time_limit = 5.0;      ///< s of wall time for the solve of a new goal
   /// s: no re-solve when less remains of the plan's current phase; the plan runs out instead.
   /// Near a phase's end few intervals are left to absorb a tracking error: measured (robot A),
   /// the re-solves of the last 0.25 s took 6-30 iterations, those before 1-2.
