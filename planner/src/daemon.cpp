@@ -77,10 +77,10 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
       states_(
           lcm, channels.state,
           [this](const tandem::robot_state_t& msg, const std::string&) {
-            last_state_ = std::chrono::steady_clock::now();
-            silence_reported_ = false;
             replanner_.on_state(msg);
             replanner_.update();
+            state_handled_ = true;
+            silence_reported_ = false;
           },
           [this](const std::string& error, const std::string& channel) {
             replanner_.on_bad_message(channel, error);
@@ -122,14 +122,20 @@ void PlannerDaemon::heartbeat() {
 }
 
 void PlannerDaemon::spin_once(int timeout_ms) {
+  state_handled_ = false;
   const bool idle = lcm_.handleTimeout(timeout_ms) <= 0;
+  const auto busy = std::chrono::steady_clock::now();
   if (!idle)
     while (lcm_.handleTimeout(0) > 0) {
     }
   const auto now = std::chrono::steady_clock::now();
-  // Silence only when nothing is waiting: after a long solve the states queued meanwhile come.
+  // The robots are silent while this waits for states, not while it solves.
+  if (state_handled_)
+    last_state_ = now;
+  else
+    last_state_ += now - busy;
   const double silence = std::chrono::duration<double>(now - last_state_).count();
-  if (idle && !silence_reported_ && silence > replanner_.settings().state_timeout) {
+  if (!silence_reported_ && silence > replanner_.settings().state_timeout) {
     replanner_.on_silence(silence);
     silence_reported_ = true;
   }
