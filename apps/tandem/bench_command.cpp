@@ -166,7 +166,8 @@ int replan(const std::string& config, int goals) {
           "heartbeats\n",
           r.wall_time, r.rss_kb.front(), r.goals_reached, r.rss_kb.back(),
           static_cast<long long>(r.heartbeats));
-    if (!r.reached) std::printf("  not reached: %s\n", r.outcome.c_str());
+    if (!r.reached)
+      std::printf("  not reached: %s\n", (r.failure.empty() ? r.outcome : r.failure).c_str());
   }
   return 0;
 }

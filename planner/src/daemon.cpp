@@ -1,5 +1,7 @@
 #include "tandem/planner/daemon.hpp"
 
+#include <malloc.h>
+
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -87,7 +89,11 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
           }),
       goals_(
           lcm, channels.goal,
-          [this](const tandem::goal_t& msg, const std::string&) { replanner_.on_goal(msg); },
+          [this](const tandem::goal_t& msg, const std::string&) {
+            const auto start = std::chrono::steady_clock::now();
+            replanner_.on_goal(msg);  // a new goal is solved at once
+            busy_ += std::chrono::steady_clock::now() - start;
+          },
           [this](const std::string& error, const std::string& channel) {
             replanner_.on_bad_message(channel, error);
           }),
@@ -112,6 +118,10 @@ void PlannerDaemon::publish(const tandem::planner_status_t& status) {
 }
 
 void PlannerDaemon::heartbeat() {
+  // The solves allocate and free arrays of other sizes every cycle (MUMPS's, the NLP's): glibc
+  // keeps what is freed, and the footprint crept up goal after goal (robot A and B: 56 -> 135 MB
+  // in 18 goals). Handing the free pages back once a second keeps it flat.
+  malloc_trim(0);
   tandem::heartbeat_t hb{};
   hb.utime = std::chrono::duration_cast<std::chrono::microseconds>(
                  std::chrono::system_clock::now().time_since_epoch())
@@ -123,17 +133,16 @@ void PlannerDaemon::heartbeat() {
 
 void PlannerDaemon::spin_once(int timeout_ms) {
   state_handled_ = false;
-  const bool idle = lcm_.handleTimeout(timeout_ms) <= 0;
-  const auto busy = std::chrono::steady_clock::now();
-  if (!idle)
+  busy_ = {};
+  if (lcm_.handleTimeout(timeout_ms) > 0)
     while (lcm_.handleTimeout(0) > 0) {
     }
   const auto now = std::chrono::steady_clock::now();
-  // The robots are silent while this waits for states, not while it solves.
+  // The robots are silent while this waits for states, not while it solves a goal.
   if (state_handled_)
     last_state_ = now;
   else
-    last_state_ += now - busy;
+    last_state_ += busy_;
   const double silence = std::chrono::duration<double>(now - last_state_).count();
   if (!silence_reported_ && silence > replanner_.settings().state_timeout) {
     replanner_.on_silence(silence);

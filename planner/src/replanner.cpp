@@ -353,7 +353,10 @@ std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& 
   const Verification v = verify(problem, plan);
   if (v.max_bound_violation > 1e-6)
     return "verification: " + v.bound_where + " beyond its limit by " + str(v.max_bound_violation);
-  if (v.min_collision_distance < settings_.ocp.collision_margin - 1e-6)
+  // The start is a measured state, allowed start_overlap inside the margin (the knots after
+  // it keep the margin).
+  if (v.min_collision_distance <
+      settings_.ocp.collision_margin - settings_.ocp.start_overlap - 1e-6)
     return "verification: collision, " + v.collision_where + " at " +
            str(v.min_collision_distance) + " m";
   if (v.max_grasp_position_error > 1e-3 || v.max_grasp_orientation_error > 1e-3)

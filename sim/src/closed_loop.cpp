@@ -110,6 +110,9 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
           result.statuses.push_back(msg.message);
           result.outcome = msg.message;
         }
+        if (result.failure.empty() && (msg.state == tandem::planner_status_t::FAILED ||
+                                       msg.state == tandem::planner_status_t::REJECTED))
+          result.failure = msg.message;
         if (msg.state == tandem::planner_status_t::REACHED && msg.goal_id == goal_id) {
           if (goal_id == 1) result.time_to_goal = robots.time() - options.goal_time;
           ++result.goals_reached;

@@ -71,7 +71,8 @@ class PlannerDaemon : public ReplannerSink {
   /// When the last state arrived, and whether its absence since was reported.
   std::chrono::steady_clock::time_point last_state_;
   bool silence_reported_ = false;
-  bool state_handled_ = false;  ///< in this spin_once
+  bool state_handled_ = false;                  ///< in this spin_once
+  std::chrono::steady_clock::duration busy_{};  ///< in this spin_once, solving goals
   tandem::planner_status_t last_status_{};
 };
 

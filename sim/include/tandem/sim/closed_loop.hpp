@@ -36,6 +36,7 @@ struct ClosedLoopResult {
   bool reached = false;  ///< every goal
   int goals_reached = 0;
   std::string outcome;           ///< the last status message with a text
+  std::string failure;           ///< the first FAILED or REJECTED status message, if any
   double time_to_goal = 0.0;     ///< s of simulated time from the first goal to its REACHED
   std::vector<long> rss_kb;      ///< resident memory of the process when each goal was reached
   int64_t heartbeats = 0;        ///< sent by the daemon
