@@ -1,3 +1,4 @@
+#include <octomap/OcTree.h>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -13,8 +14,11 @@ namespace {
 
 const char* kUsage =
     "usage: tandem demo [--scenario FILE.yaml] [--out DIR] [--no-plots]\n"
+    "                   [--moving-box CX CY CZ SX SY SZ VX VY VZ [--box-time T]] [--map-rate HZ]\n"
     "  the planner daemon and the mock robots in one process over memq://, driving the\n"
-    "  scenario (default: the cooperative panel) to its goal; writes DIR/demo.lcm and plots\n";
+    "  scenario (default: the cooperative panel) to its goal; writes DIR/demo.lcm and plots.\n"
+    "  The scenario's obstacle map and the moving box (size S m, centred at C at time T,\n"
+    "  moving at V m/s) are published to the daemon as octomap_t at HZ (default 5)\n";
 
 }  // namespace
 
@@ -23,8 +27,17 @@ int demo_command(const Args& args) {
   std::string scenario_file = std::string(TANDEM_CONFIG_DIR) + "/scenarios/cooperative_panel.yaml";
   std::string out = "demo-output";
   bool plots = true;
+  sim::ClosedLoopOptions options;
   for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--scenario" && i + 1 < args.size())
+    // ---- obstacle maps ----
+    if (args[i] == "--moving-box")
+      options.obstacles.box = sim::parse_moving_box(args, i, "tandem demo: --moving-box");
+    else if (args[i] == "--box-time" && options.obstacles.box && i + 1 < args.size())
+      options.obstacles.box->appear = sim::parse_number(args[++i], "tandem demo: --box-time");
+    else if (args[i] == "--map-rate" && i + 1 < args.size())
+      options.obstacles.rate = sim::parse_number(args[++i], "tandem demo: --map-rate");
+    // ---- end obstacle maps ----
+    else if (args[i] == "--scenario" && i + 1 < args.size())
       scenario_file = args[++i];
     else if (args[i] == "--out" && i + 1 < args.size())
       out = args[++i];
@@ -37,7 +50,11 @@ int demo_command(const Args& args) {
   }
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
   std::filesystem::create_directories(out);
-  sim::ClosedLoopOptions options;
+  // ---- obstacle maps: the daemon learns the scenario's map only from the messages ----
+  if (scenario.problem.obstacles)
+    options.obstacles.map =
+        std::make_shared<const octomap::OcTree>(scenario.problem.obstacles->octree());
+  // ---- end obstacle maps ----
   options.planner.ocp = scenario.settings;
   options.planner.ocp.limit_scale = 0.95;
   // Re-solves every 0.1 s, each within the period: the cooperative NLP's iterations take about
@@ -74,6 +91,13 @@ int demo_command(const Args& args) {
               v.max_grasp_orientation_error);
   std::printf("  largest message: %d bytes; log: %s\n", r.largest_message,
               options.log_file.c_str());
+  // ---- obstacle maps ----
+  if (r.maps_published > 0)
+    std::printf(
+        "  obstacle maps: %d published, %d map-triggered replans; executed motion's least "
+        "clearance %.4f m (%s)\n",
+        r.maps_published, r.map_replans, r.obstacle_clearance, r.obstacle_where.c_str());
+  // ---- end obstacle maps ----
   for (const auto& e : r.robot_errors) std::printf("  robots refused: %s\n", e.c_str());
   if (plots) {
     const std::string command = "python3 " + std::string(TANDEM_TOOLS_DIR) + "/plot-log '" +

@@ -15,19 +15,20 @@ using description::YamlField;
 
 PlannerConfig load_planner_config(const std::string& file) {
   const YamlField root = YamlField::load_file(file);
-  root.allow_keys({"lcm", "robots", "replan", "ocp"});
+  root.allow_keys({"lcm", "robots", "replan", "ocp", "maps"});
   PlannerConfig c;
   c.file = file;
   if (const auto lcm = root.optional("lcm")) {
     lcm->allow_keys({"url", "channels"});
     if (const auto url = lcm->optional("url")) c.lcm_url = url->as_string();
     if (const auto ch = lcm->optional("channels")) {
-      ch->allow_keys({"state", "goal", "trajectory", "status", "heartbeat"});
+      ch->allow_keys({"state", "goal", "trajectory", "status", "heartbeat", "octomap"});
       for (auto [key, value] : {std::pair{"state", &c.channels.state},
                                 {"goal", &c.channels.goal},
                                 {"trajectory", &c.channels.trajectory},
                                 {"status", &c.channels.status},
-                                {"heartbeat", &c.channels.heartbeat}})
+                                {"heartbeat", &c.channels.heartbeat},
+                                {"octomap", &c.channels.octomap}})
         if (const auto v = ch->optional(key)) *value = v->as_string();
     }
   }
@@ -48,7 +49,8 @@ PlannerConfig load_planner_config(const std::string& file) {
   if (const auto rp = root.optional("replan")) {
     rp->allow_keys({"period", "deadline_fraction", "cold_time_limit", "min_horizon",
                     "state_timeout", "position_slack", "velocity_slack", "goal_position_tolerance",
-                    "goal_orientation_tolerance", "settle_time", "status_period"});
+                    "goal_orientation_tolerance", "settle_time", "status_period",
+                    "obstacle_tolerance", "map_replan_budget", "map_replan_attempts"});
     ReplannerSettings& s = c.replan;
     for (auto [key, value, lo, hi] :
          {std::tuple{"period", &s.period, 1e-3, 10.0},
@@ -61,8 +63,22 @@ PlannerConfig load_planner_config(const std::string& file) {
           {"goal_position_tolerance", &s.goal_position_tolerance, 1e-9, 1.0},
           {"goal_orientation_tolerance", &s.goal_orientation_tolerance, 1e-9, 3.2},
           {"settle_time", &s.settle_time, 0.0, 600.0},
-          {"status_period", &s.status_period, 1e-3, 600.0}})
+          {"status_period", &s.status_period, 1e-3, 600.0},
+          {"obstacle_tolerance", &s.obstacle_tolerance, 0.0, 1.0},
+          {"map_replan_budget", &s.map_replan_budget, 0.1, 100.0}})
       if (const auto v = rp->optional(key)) *value = v->as_double(lo, hi);
+    if (const auto v = rp->optional("map_replan_attempts"))
+      s.map_replan_attempts = v->as_int(1, 100);
+  }
+  if (const auto maps = root.optional("maps")) {
+    maps->allow_keys({"floor", "self_filter", "max_voxels", "max_buckets"});
+    ObstacleMapOptions& m = c.replan.maps;
+    if (const auto v = maps->optional("floor")) m.floor = v->as_double(-1e3, 1e3);
+    if (const auto v = maps->optional("self_filter")) m.self_filter = v->as_double(0.0, 1.0);
+    if (const auto v = maps->optional("max_voxels"))
+      m.max_voxels = static_cast<std::size_t>(v->as_int(1, 2'000'000'000));
+    if (const auto v = maps->optional("max_buckets"))
+      m.max_buckets = static_cast<std::size_t>(v->as_int(1, 2'000'000'000));
   }
   if (const auto ocp = root.optional("ocp")) load_ocp_settings(*ocp, c.replan.ocp);
   return c;
@@ -90,6 +106,15 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
           [this](const tandem::goal_t& msg, const std::string&) { replanner_.on_goal(msg); },
           [this](const std::string& error, const std::string& channel) {
             replanner_.on_bad_message(channel, error);
+          }),
+      maps_(
+          lcm, channels.octomap,
+          [this](const tandem::octomap_t& msg, const std::string&) {
+            replanner_.on_map(msg);
+            replanner_.update();
+          },
+          [this](const std::string& error, const std::string& channel) {
+            replanner_.on_bad_map("bad message on " + channel + ": " + error);
           }),
       next_heartbeat_(std::chrono::steady_clock::now()),
       last_state_(next_heartbeat_) {}

@@ -1,5 +1,6 @@
 #include "tandem/planner/replanner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/messaging/checked.hpp"
+#include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/verification.hpp"
 
@@ -64,7 +66,11 @@ void target_error(const OcpRobot& r, const Eigen::VectorXd& q, int w, double& po
 
 Replanner::Replanner(std::vector<const description::RobotDescription*> robots,
                      const ReplannerSettings& settings, ReplannerSink& sink)
-    : robots_(std::move(robots)), settings_(settings), sink_(sink), solver_(settings.ocp) {
+    : robots_(std::move(robots)),
+      settings_(settings),
+      sink_(sink),
+      solver_(settings.ocp),
+      map_solver_(settings.ocp) {
   if (robots_.empty()) throw Error("replanner: no robot");
   for (size_t i = 0; i < robots_.size(); ++i)
     for (size_t j = 0; j < i; ++j)
@@ -217,6 +223,7 @@ void Replanner::on_goal(const tandem::goal_t& msg) {
   goal_ = std::move(goal);
   goal_id_ = msg.goal_id;
   pending_ = true;
+  map_attempts_ = 0;  // the new goal is solved with the map in force
   state_ = Status::PLANNING;
   update();
 }
@@ -241,6 +248,7 @@ std::string Replanner::missing_states() const {
 }
 
 void Replanner::update() {
+  if (pending_map_ && missing_states().empty()) build_map();
   if (pending_) {
     const std::string missing = missing_states();
     if (missing.empty())
@@ -249,7 +257,7 @@ void Replanner::update() {
       status(state_, "waiting: " + missing);
   } else if (state_ == Status::EXECUTING) {
     check_reached();
-    if (state_ == Status::EXECUTING) resolve();
+    if (state_ == Status::EXECUTING) map_attempts_ > 0 ? replan_for_map() : resolve();
   }
   if (now_ - last_status_ >= static_cast<int64_t>(settings_.status_period * 1e6))
     status(state_, "");
@@ -258,6 +266,7 @@ void Replanner::update() {
 void Replanner::solve_new_goal() {
   pending_ = false;
   OcpProblem problem = goal_.problem;
+  problem.obstacles = map_;
   std::vector<bool> follows(robots_.size(), false);
   for (const Grasp& g : problem.grasps)
     for (size_t h = 1; h < g.holders.size(); ++h)
@@ -304,9 +313,7 @@ void Replanner::resolve() {
   // the state predicted there: the plan's, moved by the tracking error measured now. Starting
   // on a knot, the warm start is the rest of the plan in force, exactly (OcpSolver::resolve).
   const double budget = settings_.deadline_fraction * settings_.period;
-  Eigen::Index knot = 0;
-  while (knot + 1 < plan_.times.size() && plan_.times[knot] < now + budget) ++knot;
-  const double start = plan_.times[knot];
+  const double start = knot_after(now + budget);
   double phase_end = 0.0;
   for (Eigen::Index p = 0; p < plan_.phase_durations.size() && phase_end <= start; ++p)
     phase_end += plan_.phase_durations[p];
@@ -317,19 +324,7 @@ void Replanner::resolve() {
     return;
   }
   std::vector<Eigen::VectorXd> q0, qd0;
-  Eigen::VectorXd q_now, qd_now, q_start, qd_start, qdd;
-  for (size_t r = 0; r < robots_.size(); ++r) {
-    interpolate(plan_, r, now, q_now, qd_now, qdd);
-    interpolate(plan_, r, start, q_start, qd_start, qdd);
-    const auto& model = *robots_[r]->model;
-    q0.push_back((q_start + states_[r].q - q_now)
-                     .cwiseMax(model.lower_limits())
-                     .cwiseMin(model.upper_limits()));
-    Eigen::VectorXd v = qd_start + states_[r].qd - qd_now;
-    for (int j = 0; j < model.nv(); ++j)
-      v[j] = std::clamp(v[j], -model.joint(j).velocity_limit, model.joint(j).velocity_limit);
-    qd0.push_back(v);
-  }
+  predict_starts(now, start, q0, qd0);
   const OcpSolution s = solver_.resolve(q0, qd0, start, budget);
   last_solve_ = s;
   resolve_times_.push_back(s.solve_time);
@@ -343,13 +338,171 @@ void Replanner::resolve() {
   publish_plan(solver_.problem(), s, plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)));
 }
 
+double Replanner::knot_after(double t) const {
+  Eigen::Index knot = 0;
+  while (knot + 1 < plan_.times.size() && plan_.times[knot] < t) ++knot;
+  return plan_.times[knot];
+}
+
+void Replanner::predict_starts(double now, double start, std::vector<Eigen::VectorXd>& q0,
+                               std::vector<Eigen::VectorXd>& qd0) const {
+  Eigen::VectorXd q_now, qd_now, q_start, qd_start, qdd;
+  for (size_t r = 0; r < robots_.size(); ++r) {
+    interpolate(plan_, r, now, q_now, qd_now, qdd);
+    interpolate(plan_, r, start, q_start, qd_start, qdd);
+    const auto& model = *robots_[r]->model;
+    q0.push_back((q_start + states_[r].q - q_now)
+                     .cwiseMax(model.lower_limits())
+                     .cwiseMin(model.upper_limits()));
+    Eigen::VectorXd v = qd_start + states_[r].qd - qd_now;
+    for (int j = 0; j < model.nv(); ++j)
+      v[j] = std::clamp(v[j], -model.joint(j).velocity_limit, model.joint(j).velocity_limit);
+    qd0.push_back(v);
+  }
+}
+
+// ---- obstacle maps in the loop ----
+void Replanner::on_map(const tandem::octomap_t& msg) {
+  pending_map_ = msg;
+}
+
+void Replanner::on_bad_map(const std::string& error) {
+  report("map refused: " + error + "; " +
+         (map_ ? "the map in force stays (" + map_->source() + ")" : "no map in force"));
+}
+
+namespace {
+bool same_obstacles(const ObstacleMap& a, const ObstacleMap& b) {
+  return a.boxes().size() == b.boxes().size() &&
+         std::equal(a.boxes().begin(), a.boxes().end(), b.boxes().begin(),
+                    [](const ObstacleBox& x, const ObstacleBox& y) {
+                      return x.lo == y.lo && x.hi == y.hi;
+                    });
+}
+}  // namespace
+
+// Synchronous, on the loop's thread: the loop is single-threaded by design, and a replayed log
+// gives the same plans only if a map takes effect at a state's utime, not whenever a build
+// thread finishes. The cost (2-180 ms by map size, bench_obstacles) is kept down by building
+// only the newest of the maps that arrived since the last update.
+void Replanner::build_map() {
+  const tandem::octomap_t msg = std::move(*pending_map_);
+  pending_map_.reset();
+  // The robots where they are now, holding what the goal grasps: their voxels are not obstacles.
+  OcpProblem robots_now;
+  for (size_t r = 0; r < robots_.size(); ++r)
+    robots_now.robots.push_back({robots_[r], states_[r].q, {}});
+  robots_now.grasps = goal_.problem.grasps;
+  const auto start = std::chrono::steady_clock::now();
+  std::shared_ptr<const ObstacleMap> map;
+  try {
+    map = obstacle_map_from_message(msg, settings_.maps,
+                                    self_filter(robots_now, settings_.maps.self_filter));
+  } catch (const Error& e) {
+    on_bad_map(e.what());
+    return;
+  }
+  const double ms =
+      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const bool same = map_ && same_obstacles(*map_, *map);
+  map_ = std::move(map);
+  ++maps_;
+  if (same) return;  // a static map sent again: nothing to say or do
+  std::ostringstream what;
+  what.precision(3);
+  what << "map: " << map_->source() << ", " << map_->size() << " occupied voxels in "
+       << map_->boxes().size() << " boxes, built in " << ms << " ms";
+  if (state_ == Status::EXECUTING && solver_.has_accepted()) {
+    map_attempts_ = 1;
+    what << "; replanning goal " << goal_id_;
+  }
+  report(what.str());
+}
+
+// The rest of the goal solved again, cold, with the new map, on map_solver_ (solver_ keeps the
+// plan in force to re-solve if this fails): from the state predicted at the first knot of the
+// plan in force that the solve cannot miss, its budget map_replan_budget times the last cold
+// solve's time, doubled at each attempt.
+void Replanner::replan_for_map() {
+  if (map_attempts_ > 1 && now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
+    return;  // a retry waits a period
+  const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
+  if (now < 0.0) return;  // the last plan has not started yet: again at the next state
+  last_cycle_ = now_;
+  const std::string who = "map replan of goal " + std::to_string(goal_id_) + ", attempt " +
+                          std::to_string(map_attempts_) + ": ";
+  const std::string stays = "; plan " + std::to_string(plan_id_) + " stays";
+  const double last = cold_times_.empty() ? settings_.period : cold_times_.back();
+  const double budget =
+      std::clamp(settings_.map_replan_budget * last * std::ldexp(1.0, map_attempts_ - 1),
+                 settings_.period, settings_.cold_time_limit);
+  const double start = knot_after(now + budget);
+  const std::string missing = missing_states();
+  if (start > plan_.t_opt - settings_.min_horizon || !missing.empty()) {
+    map_attempts_ = 0;
+    report(
+        who +
+        (missing.empty() ? "the plan ends within " + str(settings_.min_horizon) + " s" : missing) +
+        stays);
+    return;
+  }
+  OcpProblem problem = plan_problem_;
+  problem.obstacles = map_;
+  // The phases done by the start are dropped, the others renumbered.
+  int done = 0;
+  double phase_end = 0.0;
+  for (Eigen::Index p = 0; p < plan_.phase_durations.size(); ++p)
+    if ((phase_end += plan_.phase_durations[p]) <= start + 1e-9) done = static_cast<int>(p) + 1;
+  std::vector<Eigen::VectorXd> q0, qd0;
+  predict_starts(now, start, q0, qd0);
+  for (size_t r = 0; r < robots_.size(); ++r) {
+    OcpRobot& robot = problem.robots[r];
+    std::vector<FrameTarget> left;
+    for (FrameTarget t : robot.targets)
+      if (t.waypoint >= done) {
+        t.waypoint -= done;
+        left.push_back(t);
+      }
+    robot.targets = left;
+    robot.q0 = q0[r];
+    robot.qd0 = qd0[r];
+  }
+  const OcpSolution s = map_solver_.solve(problem, budget - kLatency);
+  last_solve_ = s;
+  cold_times_.push_back(s.solve_time);
+  const std::string error =
+      s.status == OcpStatus::kSolved ? check_plan(map_solver_.problem(), s) : s.message;
+  if (!error.empty()) {
+    const bool again = map_attempts_ < settings_.map_replan_attempts;
+    report(who + error + stays + (again ? "; again in " + str(settings_.period) + " s" : ""));
+    map_attempts_ = again ? map_attempts_ + 1 : 0;
+    return;
+  }
+  map_attempts_ = 0;
+  map_solver_.accept();
+  solver_.swap(map_solver_);
+  ++map_replans_;
+  publish_plan(solver_.problem(), s, plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)));
+}
+// ---- end obstacle maps ----
+
 std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& plan) const {
-  const Verification v = verify(problem, plan);
+  // Against the map in force, whichever map the plan was solved with.
+  OcpProblem with_map;
+  if (problem.obstacles != map_) {
+    with_map = problem;
+    with_map.obstacles = map_;
+  }
+  const Verification v = verify(problem.obstacles == map_ ? problem : with_map, plan);
   if (v.max_bound_violation > 1e-6)
     return "verification: " + v.bound_where + " beyond its limit by " + str(v.max_bound_violation);
   if (v.min_collision_distance < settings_.ocp.collision_margin - 1e-6)
     return "verification: collision, " + v.collision_where + " at " +
            str(v.min_collision_distance) + " m";
+  if (v.min_obstacle_clearance < settings_.ocp.obstacle_margin - settings_.obstacle_tolerance)
+    return "verification: obstacle clearance " + str(v.min_obstacle_clearance) +
+           " m, below the margin " + str(settings_.ocp.obstacle_margin) +
+           " m: " + v.obstacle_where + " (" + map_->source() + ")";
   if (v.max_grasp_position_error > 1e-3 || v.max_grasp_orientation_error > 1e-3)
     return "verification: grasp error " + str(v.max_grasp_position_error) + " m, " +
            str(v.max_grasp_orientation_error) + " rad at " + v.grasp_where;
@@ -371,6 +524,7 @@ void Replanner::publish_plan(const OcpProblem& problem, const OcpSolution& plan,
   msg.utime = now_;
   sink_.publish(msg);
   plan_ = plan;
+  plan_problem_ = problem;
   plan_start_ = start_utime;
   last_cycle_ = now_;
   state_ = Status::EXECUTING;

@@ -8,11 +8,13 @@
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
+#include <sstream>
 
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/messaging/checked.hpp"
 #include "tandem/planner/daemon.hpp"
+#include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/plan_message.hpp"
 
 namespace tandem::sim {
@@ -90,6 +92,14 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   std::vector<const description::RobotDescription*> descriptions;
   for (const auto& r : scenario.problem.robots) descriptions.push_back(r.robot);
   planner::PlannerDaemon daemon(lcm, descriptions, options.planner);
+  MapPublisher maps(lcm, options.obstacles, options.robots.start_utime);
+  // Each map published, when, and the first sample under it.
+  struct Epoch {
+    size_t first;
+    double time;
+    std::shared_ptr<const octomap::OcTree> map;
+  };
+  std::vector<Epoch> epochs;
   const auto wall_start = Clock::now();
   Clock::time_point goal_sent{};
   int64_t goal_id = 0;
@@ -143,6 +153,8 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
     if (options.impulse_time >= 0.0 && std::abs(robots.time() - options.impulse_time) < 0.5e-3)
       robots.add_velocity(options.impulse_robot, options.impulse);
     if (!robots.step()) break;
+    if (maps.publish_due(robots.time()))
+      epochs.push_back({q.front().size(), robots.time(), maps.last()});
     daemon.spin_once(0);
     const double t = robots.time();
     // A soak run of many goals records nothing: its memory figure is the daemon's.
@@ -164,27 +176,33 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   result.resolve_times = daemon.replanner().resolve_times();
   result.resolve_iterations = daemon.replanner().resolve_iterations();
   result.heartbeats = daemon.heartbeats();
+  result.maps_published = maps.published();
+  result.map_replans = daemon.replanner().map_replans();
   result.wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
 
   if (q.front().empty()) return result;
-  planner::OcpSolution executed;
-  const auto n = static_cast<Eigen::Index>(q.front().size());
-  executed.times = Eigen::VectorXd::LinSpaced(n, sample, sample * static_cast<double>(n));
-  executed.times.array() -= sample;
-  executed.t_opt = executed.times[n - 1];
-  executed.phase_durations = Eigen::VectorXd::Constant(1, executed.t_opt);
-  for (size_t r = 0; r < robots.size(); ++r) {
-    const auto nv = q[r].front().size();
-    Eigen::MatrixXd Q(n, nv), QD(n, nv), QDD = Eigen::MatrixXd::Zero(n, nv);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      Q.row(k) = q[r][static_cast<size_t>(k)].transpose();
-      QD.row(k) = qd[r][static_cast<size_t>(k)].transpose();
+  // The samples [first, last) as a one-phase solution from t = 0.
+  auto motion = [&](size_t first, size_t last) {
+    planner::OcpSolution executed;
+    const auto n = static_cast<Eigen::Index>(last - first);
+    executed.times = Eigen::VectorXd::LinSpaced(n, sample, sample * static_cast<double>(n));
+    executed.times.array() -= sample;
+    executed.t_opt = executed.times[n - 1];
+    executed.phase_durations = Eigen::VectorXd::Constant(1, executed.t_opt);
+    for (size_t r = 0; r < robots.size(); ++r) {
+      const auto nv = q[r].front().size();
+      Eigen::MatrixXd Q(n, nv), QD(n, nv), QDD = Eigen::MatrixXd::Zero(n, nv);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        Q.row(k) = q[r][first + static_cast<size_t>(k)].transpose();
+        QD.row(k) = qd[r][first + static_cast<size_t>(k)].transpose();
+      }
+      executed.q.push_back(Q);
+      executed.qd.push_back(QD);
+      executed.qdd.push_back(QDD);
+      executed.u.push_back(QDD);
     }
-    executed.q.push_back(Q);
-    executed.qd.push_back(QD);
-    executed.qdd.push_back(QDD);
-    executed.u.push_back(QDD);
-  }
+    return executed;
+  };
   planner::OcpProblem problem = scenario.problem;
   // The last waypoint's targets only: the executed motion has one phase.
   for (auto& r : problem.robots) {
@@ -198,7 +216,24 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
       }
     r.targets = end;
   }
-  result.executed = planner::verify(problem, executed, 1);
+  result.executed = planner::verify(problem, motion(0, q.front().size()), 1);
+  const planner::SelfFilter filter =
+      planner::self_filter(scenario.problem, options.planner.maps.self_filter);
+  for (size_t e = 0; e < epochs.size(); ++e) {
+    const size_t first = epochs[e].first;
+    const size_t last = e + 1 < epochs.size() ? epochs[e + 1].first + 1 : q.front().size();
+    if (last < first + 2) continue;
+    std::ostringstream when;
+    when << "the map of t = " << epochs[e].time << " s";
+    planner::OcpProblem under = problem;
+    under.obstacles =
+        planner::make_obstacle_map(*epochs[e].map, options.planner.maps, when.str(), filter);
+    const planner::Verification v = planner::verify(under, motion(first, last), 1);
+    if (v.min_obstacle_clearance < result.obstacle_clearance) {
+      result.obstacle_clearance = v.min_obstacle_clearance;
+      result.obstacle_where = v.obstacle_where + " after " + when.str();
+    }
+  }
   return result;
 }
 

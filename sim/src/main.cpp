@@ -11,6 +11,7 @@
 
 #include "tandem/dynamics/error.hpp"
 #include "tandem/sim/mock_robots.hpp"
+#include "tandem/sim/obstacle_script.hpp"
 
 namespace {
 
@@ -30,14 +31,16 @@ const char* kUsage =
     "  --seed N             for noise and drops (1)\n"
     "  --start-utime US     utime of simulated time 0 (default: the wall clock at start)\n"
     "  --wait-for-plan      keep the clock at 0 until the first plan arrives (log tests)\n"
-    "  --state-channel C, --trajectory-channel C\n";
+    "  --map FILE           an OctoMap .bt/.ot published as octomap_t (with the box, if any)\n"
+    "  --moving-box CX CY CZ SX SY SZ VX VY VZ\n"
+    "                       a box of size S (m) centred at C, moving at V (m/s), in the map\n"
+    "  --box-time T         simulated time at which the box appears, at C (0)\n"
+    "  --map-rate HZ        maps per simulated second (5; 0: once, and when the box appears)\n"
+    "  --map-resolution M   voxel edge of the box without --map (0.05)\n"
+    "  --state-channel C, --trajectory-channel C, --octomap-channel C\n";
 
 double number(const std::string& s, const char* what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-    throw tandem::Error(std::string("tandem-sim: ") + what + ": '" + s + "' is not a number");
-  return v;
+  return tandem::sim::parse_number(s, std::string("tandem-sim: ") + what);
 }
 
 }  // namespace
@@ -63,6 +66,8 @@ int main(int argc, char** argv) {
     };
     std::vector<Impulse> impulses;
     tandem::sim::MockRobotsSettings settings;
+    tandem::sim::ObstacleScript obstacles;
+    double box_time = 0.0;
     settings.start_utime = std::chrono::duration_cast<std::chrono::microseconds>(
                                std::chrono::system_clock::now().time_since_epoch())
                                .count();
@@ -101,6 +106,18 @@ int main(int argc, char** argv) {
         settings.state_channel = value("--state-channel");
       else if (a == "--trajectory-channel")
         settings.trajectory_channel = value("--trajectory-channel");
+      else if (a == "--octomap-channel")
+        obstacles.channel = value("--octomap-channel");
+      else if (a == "--map")
+        obstacles.map = tandem::sim::load_octree(value("--map"));
+      else if (a == "--moving-box")
+        obstacles.box = tandem::sim::parse_moving_box(args, i, "tandem-sim: --moving-box");
+      else if (a == "--box-time")
+        box_time = number(value("--box-time"), "--box-time");
+      else if (a == "--map-rate")
+        obstacles.rate = number(value("--map-rate"), "--map-rate");
+      else if (a == "--map-resolution")
+        obstacles.resolution = number(value("--map-resolution"), "--map-resolution");
       else if (a == "--impulse") {
         Impulse imp;
         imp.t = number(value("--impulse"), "--impulse T");
@@ -117,6 +134,8 @@ int main(int argc, char** argv) {
     lcm::LCM lcm(url);
     if (!lcm.good()) throw tandem::Error("tandem-sim: cannot open LCM at '" + url + "'");
     tandem::sim::MockRobots robots(lcm, scenario, settings);
+    if (obstacles.box) obstacles.box->appear = box_time;
+    tandem::sim::MapPublisher maps(lcm, obstacles, settings.start_utime);
     std::signal(SIGINT, [](int) { stop = 1; });
     std::signal(SIGTERM, [](int) { stop = 1; });
     // The clock starts with the first plan: runs then do not depend on how fast this machine is.
@@ -139,6 +158,7 @@ int main(int argc, char** argv) {
         }
       }
       const bool ok = robots.step();
+      maps.publish_due(robots.time());
       for (; reported < robots.errors().size(); ++reported)
         std::fprintf(stderr, "tandem-sim: %s\n", robots.errors()[reported].c_str());
       if (!ok) return 1;
@@ -148,8 +168,9 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "tandem-sim: %.3f s simulated, %d plans received, %d states published, %zu "
-        "messages refused\n",
-        robots.time(), robots.plans_received(), robots.states_published(), robots.errors().size());
+        "messages refused, %d maps published\n",
+        robots.time(), robots.plans_received(), robots.states_published(), robots.errors().size(),
+        maps.published());
     return 0;
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";

@@ -86,7 +86,6 @@ Replay replay(const std::string& name, const std::vector<std::string>& robots) {
   EXPECT_TRUE(log.good()) << name;
   int index = 0;
   for (const lcm::LogEvent* e = log.readNextEvent(); e; e = log.readNextEvent(), ++index) {
-    if (e->channel == "TANDEM_OCTOMAP") continue;  // maps: the obstacle issue (#6)
     const size_t before = r.out.statuses.size();
     lcm.publish(e->channel, e->data, static_cast<unsigned>(e->datalen));
     daemon.spin_once(0);

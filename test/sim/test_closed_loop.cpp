@@ -1,6 +1,6 @@
 // The daemon and the mock robots in lockstep over memq:// (what tandem demo runs): goals are
 // reached on the executed motion, within every limit and without collision, through noise,
-// dropped states and a disturbance.
+// dropped states and a disturbance, and around a box that appears on the path.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -79,6 +79,32 @@ TEST(ClosedLoop, GoalAfterGoalWithoutGrowingMemory) {
   const long first = *std::max_element(r.rss_kb.begin() + 1, r.rss_kb.begin() + 5);
   const long second = *std::max_element(r.rss_kb.begin() + 5, r.rss_kb.end());
   EXPECT_LE(second, first + 4096) << "kB";
+}
+
+// A box appears on robot A's path just after its first plan: the daemon replans around it, the
+// executed motion keeps the obstacle margin from it (less the 2 mm that corners cut between
+// knots), and the goal is reached. The same box on a channel the daemon does not hear shows
+// that the first plan runs through it.
+TEST(ClosedLoop, ReplansAroundABoxThatAppearsOnItsPath) {
+  const auto s = scenario("robot_a_long_reach");
+  ClosedLoopOptions o = options_for(s);
+  o.planner.map_replan_budget = 4.0;  // the cold solve's deadline, loose for a loaded machine
+  MovingBox box;
+  box.center = {1.15, -0.2, 1.4};
+  box.size = Eigen::Vector3d::Constant(0.1);
+  box.appear = 0.12;  // s; the goal is sent at 0.1 s and its plan published then
+  o.obstacles.box = box;
+  o.obstacles.rate = 0.0;
+  const ClosedLoopResult r = run_closed_loop(s, o);
+  expect_executed_well(r);
+  EXPECT_EQ(r.maps_published, 2) << "the empty map at the start, the box";
+  EXPECT_GE(r.map_replans, 1);
+  EXPECT_GE(r.obstacle_clearance, s.settings.obstacle_margin - 0.002) << r.obstacle_where;
+
+  o.obstacles.channel = "NOT_THE_DAEMONS";
+  const ClosedLoopResult blind = run_closed_loop(s, o);
+  EXPECT_EQ(blind.map_replans, 0);
+  EXPECT_LT(blind.obstacle_clearance, 0.0) << "the box is on the path";
 }
 
 }  // namespace

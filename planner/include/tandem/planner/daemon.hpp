@@ -1,6 +1,6 @@
 #pragma once
-// The planner daemon's LCM side: robot states, goals and (undecodable) messages in through
-// checked decoding, plans, status messages and a heartbeat out. The loop itself is the
+// The planner daemon's LCM side: robot states, goals, obstacle maps and (undecodable) messages in
+// through checked decoding, plans, status messages and a heartbeat out. The loop itself is the
 // Replanner's; this binds it to a transport, so that a test or the demo can run it on memq://.
 #include <atomic>
 #include <chrono>
@@ -22,10 +22,11 @@ struct PlannerChannels {
   std::string trajectory = "TANDEM_TRAJECTORY";
   std::string status = "TANDEM_PLANNER_STATUS";
   std::string heartbeat = "TANDEM_HEARTBEAT";
+  std::string octomap = "TANDEM_OCTOMAP";
 };
 
-/// A planner YAML (config/planner/): robots, LCM URL and channels, the replanner's settings and
-/// the OCP's. Errors name the file and field.
+/// A planner YAML (config/planner/): robots, LCM URL and channels, the replanner's settings, the
+/// OCP's and the obstacle maps' (`maps:`). Errors name the file and field.
 struct PlannerConfig {
   std::string file;
   std::string lcm_url;  ///< empty: $TANDEM_LCM_URL
@@ -63,6 +64,7 @@ class PlannerDaemon : public ReplannerSink {
   Replanner replanner_;
   messaging::CheckedSubscriber<tandem::robot_state_t> states_;
   messaging::CheckedSubscriber<tandem::goal_t> goals_;
+  messaging::CheckedSubscriber<tandem::octomap_t> maps_;
   void heartbeat();
   std::atomic<int64_t> heartbeat_seq_{0};
   std::atomic<bool> heartbeat_thread_{false};

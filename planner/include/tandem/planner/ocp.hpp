@@ -231,6 +231,9 @@ class OcpSolver {
   /// The problem of the last solve: the starts of the last re-solve, only the phases not yet
   /// done.
   const OcpProblem& problem() const;
+  /// Exchanges the two solvers' problems, NLPs and accepted solutions: a replanner solves a
+  /// new problem on a second solver while the first keeps the plan in force to re-solve.
+  void swap(OcpSolver& other) noexcept { impl_.swap(other.impl_); }
 
  private:
   struct Impl;

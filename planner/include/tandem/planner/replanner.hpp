@@ -9,12 +9,20 @@
 // time elapsed (OcpSolver::resolve). A plan is published only when verification at 10x the
 // grid finds it within every limit, collision-free and on its grasps; otherwise the last plan
 // stays in force (it is time-stamped: the robots keep following it) and the status says why.
+//
+// Obstacle maps (octomap_t, the whole map) replace the map in force; a map with other obstacles
+// has the goal being executed solved again, cold (the obstacle rows change the NLP), and every
+// plan is verified against the map in force before it is published.
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tandem/description/robot.hpp"
 #include "tandem/goal_t.hpp"
+#include "tandem/octomap_t.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner_status_t.hpp"
 #include "tandem/robot_state_t.hpp"
@@ -47,6 +55,20 @@ struct ReplannerSettings {
   double settle_time = 1.0;       ///< s after a plan's end for the robots to reach the goal
   double status_period = 1.0;     ///< s of robot time between status messages when nothing happens
   int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
+  /// How map messages become obstacles (floor, self filter, size limits); the self filter is
+  /// made from the robots' newest states and the grasps of the goal when a map arrives.
+  ObstacleMapOptions maps;
+  /// m: a plan is published only if its verified obstacle clearance is at least
+  /// ocp.obstacle_margin minus this. The OCP keeps the margin at the knots; between them the
+  /// spheres cut corners by up to 2 mm (measured, the room scenarios).
+  double obstacle_tolerance = 0.002;
+  /// The wall time a map replan may take, as a multiple of the last cold solve's (within
+  /// [period, cold_time_limit]): its plan starts that much later, so a larger budget solves more
+  /// often but reacts later.
+  double map_replan_budget = 2.0;
+  /// A map replan that fails (out of time, infeasible) is tried again at the next periods, each
+  /// time with twice the budget; after this many the plan in force stays.
+  int map_replan_attempts = 3;
 };
 
 /// Where the replanner's messages go.
@@ -70,6 +92,12 @@ class Replanner {
   void on_goal(const tandem::goal_t& msg);
   /// A message that could not be decoded: a status message names it.
   void on_bad_message(const std::string& channel, const std::string& error);
+  /// An obstacle map (the whole map). It is built at the next update() once every robot has a
+  /// state (only the newest of the maps that arrived meanwhile); a bad one is refused with a
+  /// status naming the problem and the map in force stays.
+  void on_map(const tandem::octomap_t& msg);
+  /// A map message that could not be decoded: refused as on_map refuses a bad map.
+  void on_bad_map(const std::string& error);
   /// No state has arrived for `seconds` of wall time (the robots' clock stands still without
   /// states, so only the transport can tell): a status message says so.
   void on_silence(double seconds);
@@ -86,6 +114,11 @@ class Replanner {
   const std::vector<int>& resolve_iterations() const { return resolve_iterations_; }
   const std::vector<double>& cold_times() const { return cold_times_; }
   int replans() const { return static_cast<int>(resolve_times_.size()); }
+  /// The map in force (null: none yet), how many maps were taken, and how many plans were
+  /// published because a new map arrived.
+  const std::shared_ptr<const ObstacleMap>& map() const { return map_; }
+  int maps() const { return maps_; }
+  int map_replans() const { return map_replans_; }
 
  private:
   struct Measured {
@@ -104,6 +137,13 @@ class Replanner {
   std::string missing_states() const;
   void solve_new_goal();
   void resolve();
+  // The starts predicted at plan time `start` from the measured tracking error at `now` (s).
+  void predict_starts(double now, double start, std::vector<Eigen::VectorXd>& q0,
+                      std::vector<Eigen::VectorXd>& qd0) const;
+  // The first knot of the plan in force at or after plan time t.
+  double knot_after(double t) const;
+  void build_map();
+  void replan_for_map();
   void check_reached();
   void brake();
   // Verification and size checks of a solution; empty when it may be published.
@@ -118,13 +158,19 @@ class Replanner {
   ReplannerSettings settings_;
   ReplannerSink& sink_;
   OcpSolver solver_;
+  OcpSolver map_solver_;  ///< map replans, so that solver_ keeps the plan in force if one fails
   std::vector<Measured> states_;
   int64_t now_ = 0;  ///< us: the newest state's utime
   int8_t state_ = tandem::planner_status_t::IDLE;
   int64_t goal_id_ = 0, plan_id_ = 0;
   bool pending_ = false;  ///< goal_ accepted, not yet solved
   Goal goal_;
-  OcpSolution plan_;  ///< the plan in force
+  OcpSolution plan_;                              ///< the plan in force
+  OcpProblem plan_problem_;                       ///< and its problem
+  std::optional<tandem::octomap_t> pending_map_;  ///< the newest map not yet built
+  std::shared_ptr<const ObstacleMap> map_;        ///< the map in force
+  int map_attempts_ = 0;                          ///< > 0: a map replan is due, its attempt number
+  int maps_ = 0, map_replans_ = 0;
   int64_t plan_start_ = 0, last_cycle_ = 0, last_status_ = 0;
   OcpSolution last_solve_;  ///< for the figures of the status messages
   std::vector<double> resolve_times_, cold_times_;

@@ -3,6 +3,7 @@
 // lockstep on the simulated clock: the robots step, the daemon handles what they published and
 // answers, the robots take the answer at their next step. A run is deterministic but for the
 // wall-clock deadlines of the solves; it is what `tandem demo`, its benchmark and tests drive.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 #include "tandem/sim/mock_robots.hpp"
+#include "tandem/sim/obstacle_script.hpp"
 
 namespace tandem::sim {
 
@@ -30,6 +32,9 @@ struct ClosedLoopOptions {
   double impulse_time = -1.0;
   size_t impulse_robot = 0;
   Eigen::VectorXd impulse;
+  /// Obstacle maps published to the daemon (a static map, a moving box) on the simulated clock;
+  /// none when inactive. The daemon knows no other obstacles: a scenario's map must be here.
+  ObstacleScript obstacles;
 };
 
 struct ClosedLoopResult {
@@ -50,6 +55,13 @@ struct ClosedLoopResult {
   /// The executed motion (states every 10 ms) verified against the scenario's problem: limits,
   /// collisions and grasps of what the robots did, and the final pose errors.
   planner::Verification executed;
+  int maps_published = 0;
+  int map_replans = 0;  ///< plans the daemon published because a new map arrived
+  /// The executed motion against the maps published, each stretch against the map in force then
+  /// (the self filter of the scenario's start): the least sphere-voxel clearance, m (+infinity
+  /// without maps), and where.
+  double obstacle_clearance = std::numeric_limits<double>::infinity();
+  std::string obstacle_where;
 };
 
 /// The p-quantile (0..1) of v, nearest rank; 0 for none.
