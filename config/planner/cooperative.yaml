@@ -6,8 +6,14 @@ replan:
   deadline_fraction: 0.8   # of the period, wall time, per re-solve
   cold_time_limit: 5.0     # s, the solve of a new goal
   min_horizon: 0.25        # s: the last 0.25 s of a phase run out without re-solving
+  obstacle_tolerance: 0.002  # m below ocp.obstacle_margin a published plan may come (corners)
+  map_replan_budget: 2.0   # a new map's replan may take 2x the last cold solve's time
 ocp:
   intervals: 40
   cost: time_and_effort
   effort_weight: 1.0e-8
   limit_scale: 0.95        # plan within 95 % of the velocity and acceleration limits
+maps:                      # octomap_t on TANDEM_OCTOMAP (lcm.channels.octomap)
+  floor: 0.0               # m: voxels whose top is at or below it are the floor
+  self_filter: 0.05        # m: voxels this near the robots (at their newest states) are theirs
+  max_voxels: 20000000     # larger maps are refused (the map in force stays)

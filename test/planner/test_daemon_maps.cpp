@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <fstream>
 #include <lcm/lcm-cpp.hpp>
 
+#include "expect_error.hpp"
 #include "tandem/messaging/checked_subscriber.hpp"
 #include "tandem/planner/daemon.hpp"
 #include "test_problems.hpp"
@@ -153,6 +155,29 @@ TEST(DaemonMaps, TheRobotsOwnVoxelsAreFilteredAtTheirNewestState) {
   d.send(PlannerChannels{}.octomap, octomap_message(tree, true, 100));
   ASSERT_NE(d.daemon.replanner().map(), nullptr) << d.statuses.back();
   EXPECT_EQ(d.daemon.replanner().map()->size(), 64u);
+}
+
+TEST(DaemonMaps, ThePlannerYamlSetsTheChannelAndTheMapOptions) {
+  const PlannerConfig shipped =
+      load_planner_config(std::string(TANDEM_SOURCE_DIR) + "/config/planner/cooperative.yaml");
+  EXPECT_EQ(shipped.channels.octomap, "TANDEM_OCTOMAP");
+  EXPECT_EQ(shipped.replan.maps.self_filter, 0.05);
+  EXPECT_EQ(shipped.replan.maps.max_voxels, 20'000'000u);
+  EXPECT_EQ(shipped.replan.obstacle_tolerance, 0.002);
+  const std::string file = ::testing::TempDir() + "planner_maps.yaml";
+  auto write = [&](const std::string& text) {
+    std::ofstream(file) << "robots: [" << TANDEM_SOURCE_DIR << "/config/robots/robot_a.yaml]\n"
+                        << text;
+  };
+  write("lcm: {channels: {octomap: MAPS}}\nmaps: {floor: 0.1, max_voxels: 1000}\n");
+  const PlannerConfig c = load_planner_config(file);
+  EXPECT_EQ(c.channels.octomap, "MAPS");
+  EXPECT_EQ(c.replan.maps.floor, 0.1);
+  EXPECT_EQ(c.replan.maps.max_voxels, 1000u);
+  write("maps: {resolution: 0.1}\n");
+  testing::expect_error([&] { load_planner_config(file); }, {file, "resolution"});
+  write("maps: {self_filter: -1}\n");
+  testing::expect_error([&] { load_planner_config(file); }, {file, "self_filter"});
 }
 
 }  // namespace

@@ -88,7 +88,9 @@ TEST(ClosedLoop, GoalAfterGoalWithoutGrowingMemory) {
 TEST(ClosedLoop, ReplansAroundABoxThatAppearsOnItsPath) {
   const auto s = scenario("robot_a_long_reach");
   ClosedLoopOptions o = options_for(s);
-  o.planner.map_replan_budget = 4.0;  // the cold solve's deadline, loose for a loaded machine
+  // The replan's plan starts its budget (2x the last cold solve) after the map: on a loaded
+  // machine the solves slow down and it would start too near the box; at most 0.45 s.
+  o.planner.cold_time_limit = 0.45;
   MovingBox box;
   box.center = {1.15, -0.2, 1.4};
   box.size = Eigen::Vector3d::Constant(0.1);
@@ -99,7 +101,10 @@ TEST(ClosedLoop, ReplansAroundABoxThatAppearsOnItsPath) {
   expect_executed_well(r);
   EXPECT_EQ(r.maps_published, 2) << "the empty map at the start, the box";
   EXPECT_GE(r.map_replans, 1);
-  EXPECT_GE(r.obstacle_clearance, s.settings.obstacle_margin - 0.002) << r.obstacle_where;
+  std::string statuses;
+  for (const auto& m : r.statuses) statuses += "\n  " + m;
+  EXPECT_GE(r.obstacle_clearance, s.settings.obstacle_margin - 0.002)
+      << r.obstacle_where << "; the daemon said:" << statuses;
 
   o.obstacles.channel = "NOT_THE_DAEMONS";
   const ClosedLoopResult blind = run_closed_loop(s, o);
