@@ -297,16 +297,18 @@ void Replanner::solve_new_goal() {
   last_solve_ = s;
   cold_times_.push_back(s.solve_time);
   const std::string who = "goal " + std::to_string(goal_id_);
-  std::string error = s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s) : s.message;
+  // The robots kept their clock running while it solved: the plan starts when it can arrive.
+  const int64_t start = now_ + static_cast<int64_t>(std::llround((s.solve_time + kLatency) * 1e6));
+  tandem::trajectory_t msg;
+  std::string error =
+      s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s, start, msg) : s.message;
   if (!error.empty()) {
     state_ = Status::FAILED;
     status(state_, who + ": " + error);
     return;
   }
   solver_.accept();
-  // The robots kept their clock running while it solved: the plan starts when it can arrive.
-  publish_plan(solver_.problem(), s,
-               now_ + static_cast<int64_t>(std::llround((s.solve_time + kLatency) * 1e6)));
+  publish_plan(solver_.problem(), s, msg);
 }
 
 void Replanner::resolve() {
@@ -335,13 +337,18 @@ void Replanner::resolve() {
   last_solve_ = s;
   resolve_times_.push_back(s.solve_time);
   resolve_iterations_.push_back(s.iterations);
-  std::string error = s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s) : s.message;
+  tandem::trajectory_t msg;
+  std::string error =
+      s.status == OcpStatus::kSolved
+          ? check_plan(solver_.problem(), s,
+                       plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)), msg)
+          : s.message;
   if (!error.empty()) {
     report("re-solve: " + error + "; plan " + std::to_string(plan_id_) + " stays");
     return;
   }
   solver_.accept();
-  publish_plan(solver_.problem(), s, plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)));
+  publish_plan(solver_.problem(), s, msg);
 }
 
 double Replanner::knot_after(double t) const {
@@ -476,8 +483,12 @@ void Replanner::replan_for_map() {
   const OcpSolution s = map_solver_.solve(problem, budget - kLatency);
   last_solve_ = s;
   cold_times_.push_back(s.solve_time);
+  tandem::trajectory_t msg;
   const std::string error =
-      s.status == OcpStatus::kSolved ? check_plan(map_solver_.problem(), s) : s.message;
+      s.status == OcpStatus::kSolved
+          ? check_plan(map_solver_.problem(), s,
+                       plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)), msg)
+          : s.message;
   if (!error.empty()) {
     const bool again = map_attempts_ < settings_.map_replan_attempts;
     report(who + error + stays + (again ? "; again in " + str(settings_.period) + " s" : ""));
@@ -488,11 +499,12 @@ void Replanner::replan_for_map() {
   map_solver_.accept();
   solver_.swap(map_solver_);
   ++map_replans_;
-  publish_plan(solver_.problem(), s, plan_start_ + static_cast<int64_t>(std::llround(start * 1e6)));
+  publish_plan(solver_.problem(), s, msg);
 }
 // ---- end obstacle maps ----
 
-std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& plan) const {
+std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& plan,
+                                  int64_t start_utime, tandem::trajectory_t& msg) const {
   // Against the map in force, whichever map the plan was solved with.
   OcpProblem with_map;
   if (problem.obstacles != map_) {
@@ -518,8 +530,9 @@ std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& 
   if (v.terminal_position_error > 1e-4 || v.terminal_orientation_error > 1e-3)
     return "verification: the plan ends " + str(v.terminal_position_error) + " m, " +
            str(v.terminal_orientation_error) + " rad from its targets";
-  const int bytes = static_cast<int>(
-      messaging::encode_to_vector(trajectory_message(problem, plan, 1, 1, 0, 0)).size());
+  msg = trajectory_message(problem, plan, plan_id_ + 1, goal_id_, now_, start_utime);
+  msg.utime = now_;
+  const int bytes = static_cast<int>(messaging::encode_to_vector(msg).size());
   if (bytes > settings_.max_message_bytes)
     return "the plan takes " + std::to_string(bytes) + " bytes, more than one datagram (" +
            std::to_string(settings_.max_message_bytes) + ")";
@@ -527,14 +540,12 @@ std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& 
 }
 
 void Replanner::publish_plan(const OcpProblem& problem, const OcpSolution& plan,
-                             int64_t start_utime) {
-  tandem::trajectory_t msg =
-      trajectory_message(problem, plan, ++plan_id_, goal_id_, now_, start_utime);
-  msg.utime = now_;
+                             const tandem::trajectory_t& msg) {
+  plan_id_ = msg.plan_id;
   sink_.publish(msg);
   plan_ = plan;
   plan_problem_ = problem;
-  plan_start_ = start_utime;
+  plan_start_ = msg.start_utime;
   last_cycle_ = now_;
   state_ = Status::EXECUTING;
   status(state_, "");
@@ -598,9 +609,10 @@ void Replanner::brake() {
     at_rest.robots.clear();
     for (size_t r = 0; r < robots_.size(); ++r)
       at_rest.robots.push_back({robots_[r], b.q[r].row(0).transpose(), {}});
-    error = check_plan(at_rest, b);
+    tandem::trajectory_t msg;
+    error = check_plan(at_rest, b, now_, msg);
     if (error.empty()) {
-      publish_plan(at_rest, b, now_);
+      publish_plan(at_rest, b, msg);
       return;
     }
   }

@@ -145,10 +145,13 @@ class Replanner {
   void replan_for_map();
   void check_reached();
   void brake();
-  // Verification and size checks of a solution; empty when it may be published.
-  std::string check_plan(const OcpProblem& problem, const OcpSolution& plan) const;
-  /// Publishes a plan whose t = 0 is at start_utime (now_ or a knot of the plan in force).
-  void publish_plan(const OcpProblem& problem, const OcpSolution& plan, int64_t start_utime);
+  /// Verifies a solution and builds its message (the next plan id, t = 0 at start_utime: now_ or
+  /// a knot of the plan in force), which must fit a datagram; empty when it may be published.
+  std::string check_plan(const OcpProblem& problem, const OcpSolution& plan, int64_t start_utime,
+                         tandem::trajectory_t& msg) const;
+  /// Publishes the plan as check_plan made it.
+  void publish_plan(const OcpProblem& problem, const OcpSolution& plan,
+                    const tandem::trajectory_t& msg);
   void status(int8_t state, const std::string& message);
   void status(int8_t state, const std::string& message, int64_t goal_id);
   void report(const std::string& message);  ///< a status in the current state
