@@ -1763,9 +1763,10 @@ void set_start_options(Ipopt::IpoptApplication& app, const OcpSettings& settings
   app.Options()->SetIntegerValue("max_iter", max_iterations);
 }
 
-// Collision screening: solves with the rows `active`, then adds every pair the solution brings
-// close and solves again from there, until no pair is missing. `reuse`: the NLP has these rows
-// and Ipopt has seen it, so it re-solves the same object without rebuilding its structures.
+// Collision screening: solves with the rows `active` (the NLP's already), then adds every pair
+// the solution brings close and solves again from there, until no pair is missing. `reuse`:
+// Ipopt has seen the NLP with these rows, so it re-solves the same object without rebuilding
+// its structures.
 Ipopt::ApplicationReturnStatus solve_screened(Ipopt::IpoptApplication& app,
                                               const Ipopt::SmartPtr<IntTrapezoidalNlp>& nlp,
                                               std::vector<Row>& active, const OcpSettings& settings,
@@ -1774,7 +1775,7 @@ Ipopt::ApplicationReturnStatus solve_screened(Ipopt::IpoptApplication& app,
   Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
   iterations = 0;
   for (rounds = 0;; ++rounds) {
-    if (rounds > 0 || !reuse) nlp->set_active(active);
+    if (rounds > 0) nlp->set_active(active);
     status = rounds == 0 && reuse ? app.ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp))
                                   : app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
     iterations += Ipopt::IsValid(app.Statistics()) ? app.Statistics()->IterationCount() : 0;
@@ -1872,6 +1873,7 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
     return internal::solve_shooting(s.problem, s.settings, s.nlp->trajectory(guess.data()), *s.app);
   const auto start = std::chrono::steady_clock::now();
   std::vector<Row> active = s.nlp->close_pairs(guess.data(), s.settings.screening_distance);
+  s.nlp->set_active(active);
   int iterations = 0, rounds = 0;
   s.nlp->deadline = deadline_after(start, time_budget);
   const Ipopt::ApplicationReturnStatus status = solve_screened(

@@ -146,9 +146,7 @@ void Replanner::on_state(const tandem::robot_state_t& msg) {
   now_ = std::max(now_, msg.utime);
 }
 
-std::string Replanner::check_goal(const tandem::goal_t& msg, Goal& goal) const {
-  goal.id = msg.goal_id;
-  OcpProblem& p = goal.problem;
+std::string Replanner::check_goal(const tandem::goal_t& msg, OcpProblem& p) const {
   p.robots.clear();
   for (const auto* robot : robots_) p.robots.push_back({robot, {}, {}});
   if (msg.num_robots < 1) return "no robot";
@@ -221,7 +219,7 @@ void Replanner::on_goal(const tandem::goal_t& msg) {
     report(who + " is already being worked on: ignored");
     return;
   }
-  Goal goal;
+  OcpProblem goal;
   const std::string error = check_goal(msg, goal);
   if (!error.empty()) {
     status(Status::REJECTED, who + ": " + error, msg.goal_id);
@@ -272,7 +270,7 @@ void Replanner::update() {
 
 void Replanner::solve_new_goal() {
   pending_ = false;
-  OcpProblem problem = goal_.problem;
+  OcpProblem problem = goal_;
   problem.obstacles = map_;
   std::vector<bool> follows(robots_.size(), false);
   for (const Grasp& g : problem.grasps)
@@ -406,7 +404,7 @@ void Replanner::build_map() {
   OcpProblem robots_now;
   for (size_t r = 0; r < robots_.size(); ++r)
     robots_now.robots.push_back({robots_[r], states_[r].q, {}});
-  robots_now.grasps = goal_.problem.grasps;
+  robots_now.grasps = goal_.grasps;
   const auto start = std::chrono::steady_clock::now();
   std::shared_ptr<const ObstacleMap> map;
   try {

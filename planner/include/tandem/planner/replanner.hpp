@@ -128,12 +128,8 @@ class Replanner {
     int64_t utime = 0;
     Eigen::VectorXd q, qd;
   };
-  struct Goal {
-    int64_t id = 0;
-    OcpProblem problem;  ///< starts filled in when it is solved
-  };
-
-  std::string check_goal(const tandem::goal_t& msg, Goal& goal) const;
+  /// The goal as a problem, its starts filled in when it is solved (its id is goal_id_).
+  std::string check_goal(const tandem::goal_t& msg, OcpProblem& goal) const;
   std::string check_state(const tandem::robot_state_t& msg, size_t& robot, Measured& m) const;
   // Empty when every robot has a state within state_timeout of now_; else who has not.
   std::string missing_states() const;
@@ -169,7 +165,7 @@ class Replanner {
   int8_t state_ = tandem::planner_status_t::IDLE;
   int64_t goal_id_ = 0, plan_id_ = 0;
   bool pending_ = false;  ///< goal_ accepted, not yet solved
-  Goal goal_;
+  OcpProblem goal_;
   OcpSolution plan_;                              ///< the plan in force
   OcpProblem plan_problem_;                       ///< and its problem
   std::optional<tandem::octomap_t> pending_map_;  ///< the newest map not yet built
