@@ -16,18 +16,26 @@
 namespace tandem::planner {
 namespace {
 
+// The slider rest to rest over d in minimum time (J1, tol 1e-10), with N intervals.
+OcpSolution slide(const description::RobotDescription& slider, double d, int intervals,
+                  Transcription transcription = Transcription::kTrapezoidal) {
+  dynamics::SE3 goal;
+  goal.p = {d, 0.0, 0.0};
+  OcpSettings settings;
+  settings.cost = Cost::kTime;
+  settings.tolerance = 1e-10;
+  settings.intervals = intervals;
+  settings.transcription = transcription;
+  const OcpSolution s = solve_ocp(
+      {{{&slider, Eigen::VectorXd::Zero(1), {{slider.tcp_frames[0], goal, false}}}}, {}}, settings);
+  EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  return s;
+}
+
 TEST(Ocp, BangBangRestToRest) {
   const auto robot = test::slider(2.0);
   auto solve = [&](double d, int intervals) {
-    dynamics::SE3 goal;
-    goal.p = {d, 0.0, 0.0};
-    OcpSettings settings;
-    settings.cost = Cost::kTime;
-    settings.tolerance = 1e-10;
-    settings.intervals = intervals;
-    const OcpSolution s = solve_ocp(
-        {{{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}}, {}}, settings);
-    EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
+    const OcpSolution s = slide(robot, d, intervals);
     EXPECT_NEAR(s.q[0](intervals, 0), d, 1e-8);
     return s.t_opt;
   };
@@ -49,17 +57,7 @@ TEST(Ocp, HermiteSimpsonBangBangAndItsInterpolant) {
   const auto robot = test::slider(2.0);
   const double d = 2.0, exact = 2.0 * std::sqrt(d / 2.0);
   auto solve = [&](Transcription transcription, int intervals) {
-    dynamics::SE3 goal;
-    goal.p = {d, 0.0, 0.0};
-    OcpSettings settings;
-    settings.cost = Cost::kTime;
-    settings.tolerance = 1e-10;
-    settings.intervals = intervals;
-    settings.transcription = transcription;
-    const OcpSolution s = solve_ocp(
-        {{{&robot, Eigen::VectorXd::Zero(1), {{robot.tcp_frames[0], goal, false}}}}, {}}, settings);
-    EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;
-    return s;
+    return slide(robot, d, intervals, transcription);
   };
   const OcpSolution hs = solve(Transcription::kHermiteSimpson, 50);
   const double trapezoidal = solve(Transcription::kTrapezoidal, 50).t_opt;
