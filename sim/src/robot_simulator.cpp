@@ -71,9 +71,11 @@ std::string RobotSimulator::set_trajectory(const planner::OcpSolution& plan, siz
   if (!error.empty()) return "robot '" + robot_.name + "': " + error;
   const Eigen::Index knots = plan.times.size();
   const auto &Q = plan.q[index], &V = plan.qd[index], &A = plan.qdd[index];
+  while (!pending_.empty() && pending_.back().start >= start_time) pending_.pop_back();
   // A plan that starts later takes over when it starts: until then the one in force goes on.
   const bool later = start_time > time_ && !plan_.q.empty();
-  planner::OcpSolution& into = later ? next_ : plan_;
+  if (later) pending_.push_back({{}, start_time});
+  planner::OcpSolution& into = later ? pending_.back().plan : plan_;
   into = planner::OcpSolution();
   into.times = plan.times;
   into.t_opt = plan.times[knots - 1];
@@ -81,22 +83,24 @@ std::string RobotSimulator::set_trajectory(const planner::OcpSolution& plan, siz
   into.qd = {V};
   into.qdd = {A};
   if (index < plan.qdd_mid.size()) into.qdd_mid = {plan.qdd_mid[index]};
-  (later ? next_start_ : plan_start_) = start_time;
-  pending_ = later;
+  if (!later) plan_start_ = start_time;
   return "";
 }
 
 void RobotSimulator::hold() {
   plan_ = planner::OcpSolution();
-  pending_ = false;
+  pending_.clear();
   hold_ = q_;
 }
 
 void RobotSimulator::reference(double t) {
-  if (pending_ && t >= next_start_) {
-    std::swap(plan_, next_);
-    plan_start_ = next_start_;
-    pending_ = false;
+  // Moves, no allocation: the vector keeps its capacity.
+  size_t due = 0;
+  while (due < pending_.size() && t >= pending_[due].start) ++due;
+  if (due > 0) {
+    std::swap(plan_, pending_[due - 1].plan);
+    plan_start_ = pending_[due - 1].start;
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(due));
   }
   if (plan_.q.empty()) {
     q_ref_ = hold_;

@@ -1,6 +1,6 @@
 // The mock robot: it holds still under gravity, tracks a plan of the planner to its target,
 // never applies more than the effort limits, sags under a payload its controller does not know,
-// refuses bad plans, and steps without allocating.
+// refuses bad plans, takes plans over at their starts, and steps without allocating.
 #include <gtest/gtest.h>
 
 #include "allocation_probe.hpp"
@@ -118,6 +118,48 @@ TEST(RobotSimulator, RefusesBadPlansAndKeepsTheOldOne) {
   Eigen::VectorXd bad = *a.home;
   bad[a.model->joint_id("lift")] = 5.0;
   EXPECT_THROW(RobotSimulator(a, bad), tandem::Error);
+}
+
+// A plan holding q for 10 s.
+planner::OcpSolution holding(const Eigen::VectorXd& q) {
+  planner::OcpSolution plan;
+  plan.times = Eigen::Vector2d(0.0, 10.0);
+  plan.t_opt = 10.0;
+  plan.q = {Eigen::MatrixXd(2, q.size())};
+  plan.q[0].row(0) = plan.q[0].row(1) = q.transpose();
+  plan.qd = plan.qdd = {Eigen::MatrixXd::Zero(2, q.size())};
+  return plan;
+}
+
+// Plans take over at their starts, several may be pending, and the newest decides from its start
+// on: a re-solve made from a pending plan, starting after it, must not drop it.
+TEST(RobotSimulator, PlansTakeOverAtTheirStartsAndTheNewestDecides) {
+  const auto a = robot("robot_a");
+  RobotSimulator sim(a, *a.home);
+  const int lift = a.model->joint_id("lift");
+  auto at = [&](double lift_offset) {
+    Eigen::VectorXd q = *a.home;
+    q[lift] += lift_offset;
+    return holding(q);
+  };
+  auto run_to = [&](double t) {
+    while (sim.time() < t - 1e-9) ASSERT_TRUE(sim.step()) << sim.message();
+  };
+  auto lift_now = [&] { return sim.q()[lift] - (*a.home)[lift]; };
+  ASSERT_EQ(sim.set_trajectory(at(0.0), 0, 0.0), "");
+  ASSERT_EQ(sim.set_trajectory(at(0.01), 0, 0.5), "");
+  ASSERT_EQ(sim.set_trajectory(at(0.02), 0, 1.0), "");  // pending behind the one of 0.5 s
+  run_to(0.45);
+  EXPECT_NEAR(lift_now(), 0.0, 1e-4);
+  run_to(0.95);
+  EXPECT_NEAR(lift_now(), 0.01, 1e-3) << "the plan of 0.5 s took over and was not dropped";
+  run_to(1.45);
+  EXPECT_NEAR(lift_now(), 0.02, 1e-3);
+  // Newer plans starting before pending ones replace them.
+  ASSERT_EQ(sim.set_trajectory(at(0.03), 0, 2.0), "");
+  ASSERT_EQ(sim.set_trajectory(at(0.04), 0, 1.6), "");
+  run_to(2.5);
+  EXPECT_NEAR(lift_now(), 0.04, 1e-3) << "the plan of 2.0 s was dropped by the newer one of 1.6 s";
 }
 
 TEST(RobotSimulator, StepsWithoutAllocating) {

@@ -39,10 +39,12 @@ class RobotSimulator {
                  const SimulatorSettings& settings = {});
 
   /// Tracks robot `index` of `plan` (knot times relative to `start_time`, s of simulation
-  /// time) from start_time on: until then the plan in force goes on (without one, the plan's
-  /// first knot is held); after its end it holds the last knot. Returns an empty string, or why the
-  /// plan was refused (sizes, non-finite values, knot times not increasing), in which case the
-  /// previous reference stays.
+  /// time) from start_time on: until then the plans in force and pending go on (without one, the
+  /// plan's first knot is held); after its end it holds the last knot. The newest plan decides
+  /// from its start on: pending plans that start at or after it are dropped, those before it
+  /// stay (the planner made it from them: a re-solve starting later than one still pending).
+  /// Returns an empty string, or why the plan was refused (sizes, non-finite values, knot times not
+  /// increasing), in which case the previous reference stays.
   std::string set_trajectory(const planner::OcpSolution& plan, size_t index, double start_time);
   /// Holds the current position from now on.
   void hold();
@@ -71,9 +73,11 @@ class RobotSimulator {
   std::vector<dynamics::FrameWrench> payload_;
   planner::OcpSolution plan_;  ///< one robot; empty: hold hold_
   double plan_start_ = 0.0;
-  planner::OcpSolution next_;  ///< a plan that takes over at next_start_, if pending_
-  double next_start_ = 0.0;
-  bool pending_ = false;
+  struct Pending {
+    planner::OcpSolution plan;
+    double start;
+  };
+  std::vector<Pending> pending_;  ///< plans that take over at their starts, by start
   Eigen::VectorXd hold_;
   double time_ = 0.0;
   Eigen::VectorXd q_, qd_, tau_, x_, q_ref_, qd_ref_, qdd_ref_, command_;
