@@ -1847,6 +1847,11 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
   const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
+  // By default MUMPS's analysis permutes the KKT matrix by a maximum-weight matching (MC64); on
+  // these (INT, exact Hessian) it cost time and bought nothing. Without it (tandem bench table1,
+  // casadi/compare.py): the cooperative panel's cold solve 732 -> 513 ms and its analysis
+  // 20 -> 3 ms, the same iterations; robot A's rows alike (+-5 %). The FD rows were mixed.
+  if (exact) app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt could not be initialised");
   impl_->app = app;
 }
