@@ -6,6 +6,8 @@ replan:
   deadline_fraction: 0.8   # of the period, wall time, per re-solve
   cold_time_limit: 5.0     # s, the solve of a new goal
   min_horizon: 0.25        # s: the last 0.25 s of a phase run out without re-solving
+  position_band: 0.002     # rad or m: tracking errors within it are the controller's
+  velocity_band: 0.02      # rad/s or m/s
   obstacle_tolerance: 0.002  # m below ocp.obstacle_margin a published plan may come (corners)
   map_replan_budget: 2.0   # a new map's replan may take 2x the last cold solve's time
 ocp:

@@ -3,6 +3,8 @@ robots: [../robots/robot_a.yaml]
 replan:
   period: 0.05
   deadline_fraction: 0.8
+  position_band: 0.002    # rad or m: tracking errors within it are the controller's
+  velocity_band: 0.02     # rad/s or m/s
 ocp:
   intervals: 40
   limit_scale: 0.95

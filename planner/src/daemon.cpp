@@ -50,9 +50,10 @@ PlannerConfig load_planner_config(const std::string& file) {
   }
   if (const auto rp = root.optional("replan")) {
     rp->allow_keys({"period", "deadline_fraction", "cold_time_limit", "min_horizon",
-                    "state_timeout", "position_slack", "velocity_slack", "goal_position_tolerance",
-                    "goal_orientation_tolerance", "settle_time", "status_period",
-                    "obstacle_tolerance", "map_replan_budget", "map_replan_attempts"});
+                    "state_timeout", "position_band", "velocity_band", "position_slack",
+                    "velocity_slack", "goal_position_tolerance", "goal_orientation_tolerance",
+                    "settle_time", "status_period", "obstacle_tolerance", "map_replan_budget",
+                    "map_replan_attempts"});
     ReplannerSettings& s = c.replan;
     for (auto [key, value, lo, hi] :
          {std::tuple{"period", &s.period, 1e-3, 10.0},
@@ -60,6 +61,8 @@ PlannerConfig load_planner_config(const std::string& file) {
           {"cold_time_limit", &s.cold_time_limit, 1e-3, 600.0},
           {"min_horizon", &s.min_horizon, 0.0, 10.0},
           {"state_timeout", &s.state_timeout, 1e-3, 60.0},
+          {"position_band", &s.position_band, 0.0, 1.0},
+          {"velocity_band", &s.velocity_band, 0.0, 10.0},
           {"position_slack", &s.position_slack, 0.0, 1.0},
           {"velocity_slack", &s.velocity_slack, 0.0, 1.0},
           {"goal_position_tolerance", &s.goal_position_tolerance, 1e-9, 1.0},
@@ -96,7 +99,6 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
           lcm, channels.state,
           [this](const tandem::robot_state_t& msg, const std::string&) {
             replanner_.on_state(msg);
-            replanner_.update();
             state_handled_ = true;
             silence_reported_ = false;
           },
@@ -106,9 +108,8 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
       goals_(
           lcm, channels.goal,
           [this](const tandem::goal_t& msg, const std::string&) {
-            const auto start = std::chrono::steady_clock::now();
-            replanner_.on_goal(msg);  // a new goal is solved at once
-            busy_ += std::chrono::steady_clock::now() - start;
+            replanner_.on_goal(msg);
+            goal_handled_ = true;
           },
           [this](const std::string& error, const std::string& channel) {
             replanner_.on_bad_message(channel, error);
@@ -117,7 +118,7 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
           lcm, channels.octomap,
           [this](const tandem::octomap_t& msg, const std::string&) {
             replanner_.on_map(msg);
-            replanner_.update();
+            map_handled_ = true;
           },
           [this](const std::string& error, const std::string& channel) {
             replanner_.on_bad_map("bad message on " + channel + ": " + error);
@@ -157,11 +158,19 @@ void PlannerDaemon::heartbeat() {
 }
 
 void PlannerDaemon::spin_once(int timeout_ms) {
-  state_handled_ = false;
+  state_handled_ = map_handled_ = goal_handled_ = false;
   busy_ = {};
   if (lcm_.handleTimeout(timeout_ms) > 0)
     while (lcm_.handleTimeout(0) > 0) {
     }
+  // Once, on the newest states of all that queued up: behind a long solve hundreds of states
+  // wait, and updating on each solved goals and re-solves from old ones, into plans that had
+  // begun by the time they were published.
+  if (state_handled_ || map_handled_ || goal_handled_) {
+    const auto start = std::chrono::steady_clock::now();
+    replanner_.update();
+    busy_ += std::chrono::steady_clock::now() - start;
+  }
   const auto now = std::chrono::steady_clock::now();
   // The robots are silent while this waits for states, not while it solves a goal.
   if (state_handled_)

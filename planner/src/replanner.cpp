@@ -230,7 +230,6 @@ void Replanner::on_goal(const tandem::goal_t& msg) {
   pending_ = true;
   map_attempts_ = 0;  // the new goal is solved with the map in force
   state_ = Status::PLANNING;
-  update();
 }
 
 void Replanner::on_bad_message(const std::string& channel, const std::string& error) {
@@ -292,10 +291,26 @@ void Replanner::solve_new_goal() {
         entry.targets.push_back(
             {frame, dynamics::frame_placement(*robots_[r]->model, ws, frame), true, w});
   }
+  const std::string who = "goal " + std::to_string(goal_id_);
+  // Robots at rest on the targets of a one-waypoint goal have reached it: its OCP would be one
+  // of zero motion, whose time-optimal answer (t_f -> 0) Ipopt chases for seconds.
+  if (phases == 1) {
+    double position = 0.0, orientation = 0.0, speed = 0.0;
+    for (size_t r = 0; r < robots_.size(); ++r) {
+      target_error(problem.robots[r], states_[r].q, 0, position, orientation);
+      speed = std::max(speed, states_[r].qd.cwiseAbs().maxCoeff());
+    }
+    if (position <= settings_.goal_position_tolerance &&
+        orientation <= settings_.goal_orientation_tolerance && speed <= settings_.velocity_band) {
+      state_ = Status::IDLE;
+      status(Status::REACHED, who + " reached: the robots are at rest " + str(position) + " m, " +
+                                  str(orientation) + " rad from its targets");
+      return;
+    }
+  }
   const OcpSolution s = solver_.solve(problem, settings_.cold_time_limit);
   last_solve_ = s;
   cold_times_.push_back(s.solve_time);
-  const std::string who = "goal " + std::to_string(goal_id_);
   // The robots kept their clock running while it solved: the plan starts when it can arrive.
   const int64_t start = now_ + static_cast<int64_t>(std::llround((s.solve_time + kLatency) * 1e6));
   tandem::trajectory_t msg;
@@ -314,7 +329,11 @@ void Replanner::resolve() {
   if (!solver_.has_accepted() || now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
     return;
   const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
-  if (now < 0.0) return;  // the last plan has not started yet: again at the next state
+  // Not before every robot's newest state is of the plan in force (it was published by the last
+  // cycle, and states of one instant arrive one after the other): again at the next state.
+  for (const Measured& m : states_)
+    if (m.valid && m.utime < plan_start_) return;
+  if (now < 0.0) return;
   last_cycle_ = now_;
   // The new plan starts at the first knot of the plan in force that the solve cannot miss, from
   // the state predicted there: the plan's, moved by the tracking error measured now. Starting
@@ -356,17 +375,30 @@ double Replanner::knot_after(double t) const {
   return plan_.times[knot];
 }
 
+namespace {
+// What of each error lies beyond the band: continuous in the error, so a start does not jump
+// when an error crosses the band.
+Eigen::VectorXd beyond(const Eigen::VectorXd& error, double band) {
+  return error.unaryExpr(
+      [band](double e) { return std::copysign(std::max(std::abs(e) - band, 0.0), e); });
+}
+}  // namespace
+
 void Replanner::predict_starts(double now, double start, std::vector<Eigen::VectorXd>& q0,
                                std::vector<Eigen::VectorXd>& qd0) const {
   Eigen::VectorXd q_now, qd_now, q_start, qd_start, qdd;
   for (size_t r = 0; r < robots_.size(); ++r) {
-    interpolate(plan_, r, now, q_now, qd_now, qdd);
+    // Each state against the plan at its own utime: the robots' states of one instant arrive one
+    // after the other, and the cycle runs on the first (a 5 ms old state of robot B against the
+    // plan now read as a 1e-2 rad/s tracking error, which no re-solve could absorb in time).
+    const double measured = now - 1e-6 * static_cast<double>(now_ - states_[r].utime);
+    interpolate(plan_, r, measured, q_now, qd_now, qdd);
     interpolate(plan_, r, start, q_start, qd_start, qdd);
     const auto& model = *robots_[r]->model;
-    q0.push_back((q_start + states_[r].q - q_now)
+    q0.push_back((q_start + beyond(states_[r].q - q_now, settings_.position_band))
                      .cwiseMax(model.lower_limits())
                      .cwiseMin(model.upper_limits()));
-    Eigen::VectorXd v = qd_start + states_[r].qd - qd_now;
+    Eigen::VectorXd v = qd_start + beyond(states_[r].qd - qd_now, settings_.velocity_band);
     for (int j = 0; j < model.nv(); ++j)
       v[j] = std::clamp(v[j], -model.joint(j).velocity_limit, model.joint(j).velocity_limit);
     qd0.push_back(v);
@@ -439,7 +471,11 @@ void Replanner::replan_for_map() {
   if (map_attempts_ > 1 && now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
     return;  // a retry waits a period
   const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
-  if (now < 0.0) return;  // the last plan has not started yet: again at the next state
+  // Not before every robot's newest state is of the plan in force (it was published by the last
+  // cycle, and states of one instant arrive one after the other): again at the next state.
+  for (const Measured& m : states_)
+    if (m.valid && m.utime < plan_start_) return;
+  if (now < 0.0) return;
   last_cycle_ = now_;
   const std::string who = "map replan of goal " + std::to_string(goal_id_) + ", attempt " +
                           std::to_string(map_attempts_) + ": ";

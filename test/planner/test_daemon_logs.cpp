@@ -89,6 +89,9 @@ Replay replay(const std::string& name, const std::vector<std::string>& robots,
     const size_t before = r.out.statuses.size();
     lcm.publish(e->channel, e->data, static_cast<unsigned>(e->datalen));
     daemon.spin_once(0);
+    // What the daemon published in its update, after it had drained its queue.
+    while (lcm.handleTimeout(0) > 0) {
+    }
     const auto expected = names.find(index);
     if (expected == names.end()) continue;
     for (const auto& word : expected->second) {

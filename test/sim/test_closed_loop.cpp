@@ -55,12 +55,33 @@ TEST(ClosedLoop, ThroughNoiseDroppedStatesAndADisturbance) {
   expect_executed_well(r);
 }
 
+double mean(const std::vector<int>& v) {
+  double sum = 0.0;
+  for (const int x : v) sum += x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+// Tracking errors within the bands are the controller's: re-solves start on the plan and take
+// no iteration. Fed back whole (bands 0), the same goal is reached by re-solves that work.
+TEST(ClosedLoop, TrackingErrorsWithinTheBandsAreTheControllers) {
+  const auto s = scenario("robot_a_point_to_point");
+  const ClosedLoopResult banded = run_closed_loop(s, options_for(s));
+  expect_executed_well(banded);
+  ASSERT_GE(banded.resolve_iterations.size(), 2u);
+  EXPECT_EQ(mean(banded.resolve_iterations), 0.0);
+  ClosedLoopOptions o = options_for(s);
+  o.planner.position_band = o.planner.velocity_band = 0.0;
+  const ClosedLoopResult whole = run_closed_loop(s, o);
+  expect_executed_well(whole);
+  EXPECT_GT(mean(whole.resolve_iterations), 0.5);
+}
+
 TEST(ClosedLoop, TheCooperativePanel) {
   const auto s = scenario("cooperative_panel");
   const ClosedLoopResult r = run_closed_loop(s, options_for(s));
-  // Its re-solves take 2-5 iterations of 20-40 ms: in a sanitizer build none may finish in
-  // time, and the first plan is carried out alone.
-  expect_executed_well(r, 1);
+  // On the plan (errors within the bands) its re-solves take no iteration and are published.
+  expect_executed_well(r, 3);
+  EXPECT_LE(mean(r.resolve_iterations), 0.5);
   EXPECT_LE(r.executed.max_grasp_position_error, 1e-3);
   EXPECT_LE(r.executed.max_grasp_orientation_error, 1e-2);
   EXPECT_LT(r.largest_message, 65000) << "one UDP datagram";

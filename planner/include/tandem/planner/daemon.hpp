@@ -74,7 +74,9 @@ class PlannerDaemon : public ReplannerSink {
   std::chrono::steady_clock::time_point last_state_;
   bool silence_reported_ = false;
   bool state_handled_ = false;                  ///< in this spin_once
-  std::chrono::steady_clock::duration busy_{};  ///< in this spin_once, solving goals
+  bool map_handled_ = false;                    ///< in this spin_once
+  bool goal_handled_ = false;                   ///< in this spin_once
+  std::chrono::steady_clock::duration busy_{};  ///< in this spin_once, solving
   tandem::planner_status_t last_status_{};
 };
 

@@ -48,6 +48,14 @@ struct ReplannerSettings {
   /// the re-solves of the last 0.25 s took 6-30 iterations, those before 1-2.
   double min_horizon = 0.25;
   double state_timeout = 0.5;  ///< s: a robot whose newest state is older is not planned for
+  /// Tracking errors within these bands (rad or m, rad/s or m/s, per joint) are the tracking
+  /// controller's: a re-solve starts from the plan's own state, plus only what lies beyond them.
+  /// Fed back whole, the controller's few mrad made every cooperative re-solve run out of time
+  /// (the interior point creeps 1e-3 a step off the acceleration bounds it must leave) and the
+  /// new plan's reference jump by the error at its start; a disturbance beyond the band is
+  /// planned from. Measured (tandem bench replan): robot A tracks within 2e-4 rad, 2e-3 rad/s.
+  double position_band = 2e-3;
+  double velocity_band = 2e-2;
   /// A measured position beyond a joint limit by at most this (rad or m), or a velocity beyond
   /// by at most this fraction of its limit, is clamped (noise); farther, the state is refused.
   double position_slack = 0.01;
@@ -90,7 +98,7 @@ class Replanner {
 
   /// A measured state; refused with a status message naming the problem when it cannot be used.
   void on_state(const tandem::robot_state_t& msg);
-  /// A new goal (preempting the one being worked on) or a cancel.
+  /// A new goal (preempting the one being worked on), solved at the next update(), or a cancel.
   void on_goal(const tandem::goal_t& msg);
   /// A message that could not be decoded: a status message names it.
   void on_bad_message(const std::string& channel, const std::string& error);
@@ -104,7 +112,8 @@ class Replanner {
   /// states, so only the transport can tell): a status message says so.
   void on_silence(double seconds);
   /// Runs what is due at the newest state's time: the solve of a new goal, a re-solve, the check
-  /// that the goal is reached, a status message.
+  /// that the goal is reached, a status message. Once after the messages that queued up, so that
+  /// it works on the newest states (PlannerDaemon::spin_once).
   void update();
 
   int8_t state() const { return state_; }
@@ -135,7 +144,8 @@ class Replanner {
   std::string missing_states() const;
   void solve_new_goal();
   void resolve();
-  // The starts predicted at plan time `start` from the measured tracking error at `now` (s).
+  // The starts predicted at plan time `start` from the measured tracking error at `now` (s),
+  // less the tracking bands.
   void predict_starts(double now, double start, std::vector<Eigen::VectorXd>& q0,
                       std::vector<Eigen::VectorXd>& qd0) const;
   // The first knot of the plan in force at or after plan time t.
