@@ -5,7 +5,8 @@ add_executable(tandem
   tandem/eval_command.cpp
   tandem/demo_command.cpp
   tandem/solve_command.cpp
-  tandem/bench_command.cpp)
+  tandem/bench_command.cpp
+  tandem/soak_command.cpp)
 target_link_libraries(tandem PRIVATE tandem::sim tandem::planner tandem::description tandem::dynamics
                                      tandem::messaging PkgConfig::LCM tandem::warnings)
 target_compile_definitions(tandem PRIVATE TANDEM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"

@@ -140,9 +140,12 @@ int table1(const std::string& config, bool shooting) {
 
 // The real-time loop's figures: the daemon and the mock robots in lockstep over memq:// (the
 // closed loop of tandem demo), the daemon at its default settings (50 ms period, re-solves
-// within 80 % of it), robot A alone and the cooperative panel; `goals` > 1 is the soak run.
-int replan(const std::string& config, int goals) {
-  std::printf("Real-time loop: daemon + mock robots over memq://, period 50 ms, deadline 40 ms\n");
+// within 80 % of it), robot A alone and the cooperative panel; `goals` > 1 is the soak run (a
+// goal that fails is counted and the next one sent). `whole`: tracking bands 0, so that every
+// re-solve starts from the measured error, however small (ReplannerSettings::position_band).
+int replan(const std::string& config, int goals, bool whole) {
+  std::printf("Real-time loop: daemon + mock robots over memq://, period 50 ms, deadline 40 ms%s\n",
+              whole ? ", tracking errors fed back whole" : "");
   std::printf("%-24s %6s %9s %9s %9s %9s %9s %8s %8s %7s\n", "scenario", "goals", "cold",
               "1st plan", "re-solves", "median", "p99", "worst", "it med", "RSS");
   for (const char* name : {"robot_a_point_to_point", "cooperative_panel"}) {
@@ -151,6 +154,8 @@ int replan(const std::string& config, int goals) {
     sim::ClosedLoopOptions options;
     options.planner.ocp = planner::replanning(scenario.settings);
     options.goals = goals;
+    options.keep_going = goals > 1;
+    if (whole) options.planner.position_band = options.planner.velocity_band = 0.0;
     options.timeout = 10.0 * goals;
     const sim::ClosedLoopResult r = sim::run_closed_loop(scenario, options);
     std::vector<double> iterations(r.resolve_iterations.begin(), r.resolve_iterations.end());
@@ -162,9 +167,9 @@ int replan(const std::string& config, int goals) {
         sim::percentile(iterations, 0.5), r.rss_kb.empty() ? 0L : r.rss_kb.back() / 1024);
     if (goals > 1 && !r.rss_kb.empty())
       std::printf(
-          "  soak: %.0f s wall, RSS after goal 1 %ld kB, after goal %d %ld kB; %lld "
-          "heartbeats\n",
-          r.wall_time, r.rss_kb.front(), r.goals_reached, r.rss_kb.back(),
+          "  soak: %.0f s wall, %d goals failed, RSS after goal 1 %ld kB, after goal %d %ld kB; "
+          "%lld heartbeats\n",
+          r.wall_time, r.goals_failed, r.rss_kb.front(), r.goals_reached, r.rss_kb.back(),
           static_cast<long long>(r.heartbeats));
     if (!r.reached)
       std::printf("  not reached: %s\n", (r.failure.empty() ? r.outcome : r.failure).c_str());
@@ -175,16 +180,23 @@ int replan(const std::string& config, int goals) {
 }  // namespace
 
 int bench_command(const Args& args) {
-  const char* usage = "usage: tandem bench table1 [--shooting] | tandem bench replan [--goals N]\n";
+  const char* usage =
+      "usage: tandem bench table1 [--shooting] | tandem bench replan [--goals N] "
+      "[--whole-errors]\n";
   if (!args.empty() && args[0] == "replan") {
     int goals = 1;
-    if (args.size() == 3 && args[1] == "--goals")
-      goals = std::max(1, std::atoi(args[2].c_str()));
-    else if (args.size() != 1) {
-      std::cerr << usage;
-      return 2;
+    bool whole = false;
+    for (size_t i = 1; i < args.size(); ++i) {
+      if (args[i] == "--goals" && i + 1 < args.size()) {
+        goals = std::max(1, std::atoi(args[++i].c_str()));
+      } else if (args[i] == "--whole-errors") {
+        whole = true;
+      } else {
+        std::cerr << usage;
+        return 2;
+      }
     }
-    return replan(TANDEM_CONFIG_DIR, goals);
+    return replan(TANDEM_CONFIG_DIR, goals, whole);
   }
   const bool shooting = args.size() == 2 && args[1] == "--shooting";
   if (args.empty() || args[0] != "table1" || (args.size() == 2 && !shooting) || args.size() > 2) {

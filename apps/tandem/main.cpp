@@ -21,6 +21,13 @@ commands:
   bench table1 [--shooting]  the paper's Table I for robot A: solve time, iterations, t_opt
                              over 10 seeded random reachable targets, and the cooperative panel;
                              --shooting adds the SA+FD row (multiple shooting, FD), minutes
+  bench replan [--goals N] [--whole-errors]
+                             the real-time loop's figures (daemon and mock robots in lockstep
+                             over memq://): cold and warm solve times, memory; N > 1: a soak
+  soak SCENARIO.yaml --planner-pid PID [--minutes M] [--goal-timeout S]
+                             goal after goal to the tandem-planner and tandem-sim processes on
+                             $TANDEM_LCM_URL, watching the planner's memory and heartbeats
+                             (bench/soak runs it all in a private network namespace)
   model FILE.urdf|FILE.yaml  print a model: joints, limits, masses, frames (and TCPs, spheres)
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,
@@ -43,6 +50,7 @@ int main(int argc, char** argv) {
     if (command == "eval") return tandem::cli::eval_command(args);
     if (command == "solve") return tandem::cli::solve_command(args);
     if (command == "bench") return tandem::cli::bench_command(args);
+    if (command == "soak") return tandem::cli::soak_command(args);
     std::cerr << "tandem: unknown command '" << command << "'\n" << kUsage;
     return 2;
   } catch (const tandem::Error& e) {

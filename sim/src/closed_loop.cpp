@@ -22,31 +22,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The way back: every robot's own targets replaced by its TCP poses at the start.
-planner::OcpProblem return_problem(const planner::OcpProblem& problem) {
-  planner::OcpProblem back = problem;
-  for (auto& r : back.robots) {
-    if (r.targets.empty()) continue;
-    dynamics::Workspace ws(*r.robot->model);
-    dynamics::forward_kinematics(*r.robot->model, ws, r.q0);
-    std::vector<planner::FrameTarget> start;
-    for (auto t : r.targets)
-      if (t.waypoint == 0) {
-        t.pose = dynamics::frame_placement(*r.robot->model, ws, t.frame);
-        start.push_back(t);
-      }
-    r.targets = start;
-  }
-  return back;
-}
-
-long resident_kb() {
-  std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return resident * (sysconf(_SC_PAGESIZE) / 1024);
-}
-
 // Everything on the bus into a log file, stamped with the simulated clock.
 struct Recorder {
   lcm::LogFile* log = nullptr;
@@ -67,6 +42,30 @@ struct Recorder {
 };
 
 }  // namespace
+
+planner::OcpProblem return_problem(const planner::OcpProblem& problem) {
+  planner::OcpProblem back = problem;
+  for (auto& r : back.robots) {
+    if (r.targets.empty()) continue;
+    dynamics::Workspace ws(*r.robot->model);
+    dynamics::forward_kinematics(*r.robot->model, ws, r.q0);
+    std::vector<planner::FrameTarget> start;
+    for (auto t : r.targets)
+      if (t.waypoint == 0) {
+        t.pose = dynamics::frame_placement(*r.robot->model, ws, t.frame);
+        start.push_back(t);
+      }
+    r.targets = start;
+  }
+  return back;
+}
+
+long resident_kb(int pid) {
+  std::ifstream statm(pid > 0 ? "/proc/" + std::to_string(pid) + "/statm" : "/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -104,6 +103,7 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   Clock::time_point goal_sent{};
   int64_t goal_id = 0;
   bool goal_due = false;
+  bool last_outcome = false;  ///< the outcome of the last goal is in
   messaging::CheckedSubscriber<tandem::trajectory_t> plans(
       lcm, planner::PlannerChannels{}.trajectory,
       [&](const tandem::trajectory_t& msg, const std::string&) {
@@ -123,13 +123,21 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
         if (result.failure.empty() && (msg.state == tandem::planner_status_t::FAILED ||
                                        msg.state == tandem::planner_status_t::REJECTED))
           result.failure = msg.message;
-        if (msg.state == tandem::planner_status_t::REACHED && msg.goal_id == goal_id) {
-          if (goal_id == 1) result.time_to_goal = robots.time() - options.goal_time;
-          ++result.goals_reached;
-          result.rss_kb.push_back(resident_kb());
+        const bool failed = msg.state == tandem::planner_status_t::FAILED;
+        if (msg.goal_id == goal_id && !last_outcome &&
+            (msg.state == tandem::planner_status_t::REACHED || (failed && options.keep_going))) {
+          if (failed) {
+            ++result.goals_failed;
+          } else {
+            if (goal_id == 1) result.time_to_goal = robots.time() - options.goal_time;
+            ++result.goals_reached;
+            result.rss_kb.push_back(resident_kb(0));
+          }
           goal_due = goal_id < options.goals;
-          result.reached = !goal_due;
+          last_outcome = !goal_due;
+          result.reached = last_outcome && result.goals_reached == options.goals;
         }
+        if (failed && !options.keep_going) last_outcome = true;
       },
       [](const std::string&, const std::string&) {});
 
@@ -166,9 +174,8 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
         q[r].push_back(robots.robot(r).q());
         qd[r].push_back(robots.robot(r).qd());
       }
-    const auto state = daemon.replanner().state();
     // A little longer after the outcome, to see the robots come to rest.
-    if (sent && !done && (result.reached || state == tandem::planner_status_t::FAILED)) {
+    if (sent && !done && last_outcome) {
       done = true;
       stop_at = std::min(stop_at, t + 0.2);
     }

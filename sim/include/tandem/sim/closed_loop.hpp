@@ -27,7 +27,10 @@ struct ClosedLoopOptions {
   /// scenario's targets, even ones back to the start (a soak run).
   int goals = 1;
   double timeout = 30.0;  ///< s of simulated time
-  std::string log_file;   ///< every message, as an LCM log (timestamps: simulated utime)
+  /// After a goal that FAILED, the next one is sent (a soak run counts failures); else the run
+  /// ends there.
+  bool keep_going = false;
+  std::string log_file;  ///< every message, as an LCM log (timestamps: simulated utime)
   /// A disturbance: at impulse_time (< 0: none) robot impulse_robot's velocities get impulse.
   double impulse_time = -1.0;
   size_t impulse_robot = 0;
@@ -40,6 +43,7 @@ struct ClosedLoopOptions {
 struct ClosedLoopResult {
   bool reached = false;  ///< every goal
   int goals_reached = 0;
+  int goals_failed = 0;          ///< with keep_going
   std::string outcome;           ///< the last status message with a text
   std::string failure;           ///< the first FAILED or REJECTED status message, if any
   double time_to_goal = 0.0;     ///< s of simulated time from the first goal to its REACHED
@@ -64,6 +68,12 @@ struct ClosedLoopResult {
   double obstacle_clearance = std::numeric_limits<double>::infinity();
   std::string obstacle_where;
 };
+
+/// The way back: every robot's own targets replaced by its TCP poses at the start.
+planner::OcpProblem return_problem(const planner::OcpProblem& problem);
+
+/// kB resident of process `pid` (0: this one); 0 if it is gone.
+long resident_kb(int pid);
 
 /// The p-quantile (0..1) of v, nearest rank; 0 for none.
 double percentile(std::vector<double> v, double p);
