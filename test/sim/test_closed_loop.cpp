@@ -76,6 +76,18 @@ TEST(ClosedLoop, TrackingErrorsWithinTheBandsAreTheControllers) {
   EXPECT_GT(mean(whole.resolve_iterations), 0.5);
 }
 
+// A goal the robots are at rest on is reached without a solve (its OCP, of zero motion, would
+// chase t_f -> 0 for seconds).
+TEST(ClosedLoop, AGoalAlreadyReachedIsReachedAtOnce) {
+  auto s = scenario("cooperative_panel");
+  s.problem = return_problem(s.problem);
+  const ClosedLoopResult r = run_closed_loop(s, options_for(s));
+  EXPECT_TRUE(r.reached) << r.outcome;
+  EXPECT_TRUE(r.cold_times.empty());
+  EXPECT_EQ(r.plans, 0);
+  EXPECT_NE(r.outcome.find("at rest"), std::string::npos) << r.outcome;
+}
+
 TEST(ClosedLoop, TheCooperativePanel) {
   const auto s = scenario("cooperative_panel");
   const ClosedLoopResult r = run_closed_loop(s, options_for(s));
