@@ -98,33 +98,56 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
       states_(
           lcm, channels.state,
           [this](const tandem::robot_state_t& msg, const std::string&) {
+            if (receiving_) {
+              last_receipt_ = std::chrono::steady_clock::now().time_since_epoch().count();
+              const std::lock_guard<std::mutex> lock(inbox_mutex_);
+              inbox_.states[msg.robot_id] = msg;
+              inbox_ready_.notify_one();
+              return;
+            }
             replanner_.on_state(msg);
             state_handled_ = true;
             silence_reported_ = false;
           },
           [this](const std::string& error, const std::string& channel) {
-            replanner_.on_bad_message(channel, error);
+            deliver([this, error, channel] { replanner_.on_bad_message(channel, error); });
           }),
       goals_(
           lcm, channels.goal,
           [this](const tandem::goal_t& msg, const std::string&) {
-            replanner_.on_goal(msg);
-            goal_handled_ = true;
+            deliver([this, msg] {
+              replanner_.on_goal(msg);
+              goal_handled_ = true;
+            });
           },
           [this](const std::string& error, const std::string& channel) {
-            replanner_.on_bad_message(channel, error);
+            deliver([this, error, channel] { replanner_.on_bad_message(channel, error); });
           }),
       maps_(
           lcm, channels.octomap,
           [this](const tandem::octomap_t& msg, const std::string&) {
-            replanner_.on_map(msg);
-            map_handled_ = true;
+            deliver([this, msg] {
+              replanner_.on_map(msg);
+              map_handled_ = true;
+            });
           },
           [this](const std::string& error, const std::string& channel) {
-            replanner_.on_bad_map("bad message on " + channel + ": " + error);
+            deliver([this, error, channel] {
+              replanner_.on_bad_map("bad message on " + channel + ": " + error);
+            });
           }),
       next_heartbeat_(std::chrono::steady_clock::now()),
       last_state_(next_heartbeat_) {}
+
+void PlannerDaemon::deliver(std::function<void()> handle) {
+  if (!receiving_) {
+    handle();
+    return;
+  }
+  const std::lock_guard<std::mutex> lock(inbox_mutex_);
+  inbox_.events.push_back(std::move(handle));
+  inbox_ready_.notify_one();
+}
 
 template <typename T>
 void PlannerDaemon::send(const std::string& channel, const T& msg) {
@@ -189,7 +212,9 @@ void PlannerDaemon::spin_once(int timeout_ms) {
 
 void PlannerDaemon::run(const std::atomic<bool>& stop) {
   heartbeat_thread_ = true;
-  // The replanner stays on this thread; publishes are serialised by send().
+  receiving_ = true;
+  last_receipt_ = std::chrono::steady_clock::now().time_since_epoch().count();
+  // Publishes (from here and the heartbeat thread) are serialised by send().
   std::thread beat([&] {
     auto next = std::chrono::steady_clock::now();
     while (!stop.load()) {
@@ -200,8 +225,34 @@ void PlannerDaemon::run(const std::atomic<bool>& stop) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
-  while (!stop.load()) spin_once(50);
+  std::thread receive([&] {
+    while (!stop.load()) lcm_.handleTimeout(50);
+  });
+  bool silence_reported = false;
+  while (!stop.load()) {
+    Inbox in;
+    {
+      std::unique_lock<std::mutex> lock(inbox_mutex_);
+      inbox_ready_.wait_for(lock, std::chrono::milliseconds(50), [&] { return !inbox_.empty(); });
+      std::swap(in, inbox_);
+    }
+    // The newest states first: a goal is solved from them.
+    for (const auto& [id, state] : in.states) replanner_.on_state(state);
+    for (const auto& event : in.events) event();
+    if (!in.empty()) replanner_.update();
+    const std::chrono::steady_clock::time_point last{
+        std::chrono::steady_clock::duration(last_receipt_.load())};
+    const double silence =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count();
+    if (!in.states.empty()) silence_reported = false;
+    if (!silence_reported && silence > replanner_.settings().state_timeout) {
+      replanner_.on_silence(silence);
+      silence_reported = true;
+    }
+  }
+  receive.join();
   beat.join();
+  receiving_ = false;
   heartbeat_thread_ = false;
 }
 

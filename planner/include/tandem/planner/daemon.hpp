@@ -4,7 +4,10 @@
 // Replanner's; this binds it to a transport, so that a test or the demo can run it on memq://.
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -44,8 +47,11 @@ class PlannerDaemon : public ReplannerSink {
   /// Handles the messages that arrived (waiting up to timeout_ms for the first), then sends a
   /// heartbeat when one is due (once a second of wall time).
   void spin_once(int timeout_ms);
-  /// spin_once until `stop` is set (by a signal handler), the heartbeats from a thread of their
-  /// own, so that a long solve does not stop them.
+  /// Until `stop` is set (by a signal handler): messages are received on a thread of their own
+  /// and kept, the newest state of each robot and every goal and map in order, while this thread
+  /// plans; heartbeats come from a third. So a long solve neither stops the heartbeats nor leaves
+  /// a backlog behind (LCM drops what its buffers cannot hold, the newest first: after a 5 s
+  /// cold solve the states left were 5 s old, and the next goal was planned from them).
   void run(const std::atomic<bool>& stop);
 
   void publish(const tandem::trajectory_t& plan) override;
@@ -78,6 +84,19 @@ class PlannerDaemon : public ReplannerSink {
   bool goal_handled_ = false;                   ///< in this spin_once
   std::chrono::steady_clock::duration busy_{};  ///< in this spin_once, solving
   tandem::planner_status_t last_status_{};
+  // run(): what the receiving thread kept for the planning one.
+  struct Inbox {
+    std::map<std::string, tandem::robot_state_t> states;  ///< the newest, by robot_id
+    std::vector<std::function<void()>> events;            ///< goals, maps, bad messages
+    bool empty() const { return states.empty() && events.empty(); }
+  };
+  // Runs `handle` now (spin_once), or keeps it for the planning thread (run).
+  void deliver(std::function<void()> handle);
+  std::atomic<bool> receiving_{false};
+  std::mutex inbox_mutex_;
+  std::condition_variable inbox_ready_;
+  Inbox inbox_;
+  std::atomic<std::chrono::steady_clock::rep> last_receipt_{0};  ///< of a state, run()
 };
 
 }  // namespace tandem::planner
