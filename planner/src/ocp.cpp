@@ -1692,7 +1692,7 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
     }
     // Each waypoint's configuration from the previous one, so the guess moves the least.
     dynamics::Workspace ws(*r.robot->model);
-    Eigen::VectorXd seed = r.q0;
+    Eigen::VectorXd seed = r.guess_seed.size() == r.q0.size() ? r.guess_seed : r.q0;
     for (int w = 0; w < phases; ++w) {
       std::vector<FrameTarget> at_w;
       for (const auto& t : ik_targets[i])

@@ -308,19 +308,45 @@ void Replanner::solve_new_goal() {
       return;
     }
   }
-  const OcpSolution s = solver_.solve(problem, settings_.cold_time_limit);
-  last_solve_ = s;
-  cold_times_.push_back(s.solve_time);
-  // The robots kept their clock running while it solved: the plan starts when it can arrive.
-  const int64_t start = now_ + static_cast<int64_t>(std::llround((s.solve_time + kLatency) * 1e6));
+  // A solve that fails, or whose plan verification refuses, is tried once more from a guess made
+  // from the robots' homes (OcpRobot::guess_seed says why).
+  OcpSolution s;
+  std::string error, first_error;
   tandem::trajectory_t msg;
-  std::string error =
-      s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s, start, msg) : s.message;
+  double spent = 0.0;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (attempt == 1) {
+      bool seeded = false;
+      for (size_t r = 0; r < robots_.size(); ++r)
+        if (robots_[r]->home) {
+          problem.robots[r].guess_seed = *robots_[r]->home;
+          seeded = true;
+        }
+      if (!seeded) break;
+      first_error = error;
+    }
+    s = solver_.solve(problem, settings_.cold_time_limit);
+    cold_times_.push_back(s.solve_time);
+    spent += s.solve_time;
+    // The robots kept their clock running while it solved: the plan starts when it can arrive.
+    const int64_t start = now_ + static_cast<int64_t>(std::llround((spent + kLatency) * 1e6));
+    error =
+        s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s, start, msg) : s.message;
+    if (error.empty() || s.status == OcpStatus::kInvalidStart) break;
+  }
+  last_solve_ = s;
   if (!error.empty()) {
     state_ = Status::FAILED;
-    status(state_, who + ": " + error);
+    status(state_, who + ": " + error +
+                       (first_error.empty() ? ""
+                                            : " (from a guess made at the robots' homes; "
+                                              "from their states: " +
+                                                  first_error + ")"));
     return;
   }
+  if (!first_error.empty())
+    report(who + ": planned from a guess made at the robots' homes (from their states: " +
+           first_error + ")");
   solver_.accept();
   publish_plan(solver_.problem(), s, msg);
 }
@@ -329,11 +355,7 @@ void Replanner::resolve() {
   if (!solver_.has_accepted() || now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
     return;
   const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
-  // Not before every robot's newest state is of the plan in force (it was published by the last
-  // cycle, and states of one instant arrive one after the other): again at the next state.
-  for (const Measured& m : states_)
-    if (m.valid && m.utime < plan_start_) return;
-  if (now < 0.0) return;
+  if (now < 0.0 || !states_in_plan()) return;  // again at the next state
   last_cycle_ = now_;
   // The new plan starts at the first knot of the plan in force that the solve cannot miss, from
   // the state predicted there: the plan's, moved by the tracking error measured now. Starting
@@ -367,6 +389,14 @@ void Replanner::resolve() {
   }
   solver_.accept();
   publish_plan(solver_.problem(), s, msg);
+}
+
+bool Replanner::states_in_plan() const {
+  // The plan in force was published by the last cycle, and states of one instant arrive one
+  // after the other: a state from before it would be read against the wrong plan.
+  for (const Measured& m : states_)
+    if (m.valid && m.utime < plan_start_) return false;
+  return true;
 }
 
 double Replanner::knot_after(double t) const {
@@ -471,11 +501,7 @@ void Replanner::replan_for_map() {
   if (map_attempts_ > 1 && now_ - last_cycle_ < static_cast<int64_t>(settings_.period * 1e6))
     return;  // a retry waits a period
   const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
-  // Not before every robot's newest state is of the plan in force (it was published by the last
-  // cycle, and states of one instant arrive one after the other): again at the next state.
-  for (const Measured& m : states_)
-    if (m.valid && m.utime < plan_start_) return;
-  if (now < 0.0) return;
+  if (now < 0.0 || !states_in_plan()) return;  // again at the next state
   last_cycle_ = now_;
   const std::string who = "map replan of goal " + std::to_string(goal_id_) + ", attempt " +
                           std::to_string(map_attempts_) + ": ";

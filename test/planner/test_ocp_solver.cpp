@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
@@ -167,6 +168,36 @@ TEST(OcpSolver, RefusesBadStarts) {
   s = solve_ocp(moving, sc.settings);
   EXPECT_EQ(s.status, OcpStatus::kInvalidStart);
   EXPECT_NE(s.message.find("start velocity"), std::string::npos) << s.message;
+}
+
+// The guess's inverse kinematics starts at guess_seed: from a start wound far from home (where
+// robot A had drifted in a soak, goal after goal), a guess seeded at home ends at home and the
+// plan near it, while the default guess and plan stay on the drifted side.
+TEST(OcpSolver, TheGuessStartsItsInverseKinematicsAtTheSeed) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpProblem p = sc.problem;
+  OcpRobot& r = p.robots[0];
+  const Eigen::VectorXd home = *r.robot->home;
+  r.q0.resize(10);
+  r.q0 << 0.662016468, 0.496903856, -1.285423321, 0.164527223, -5.833445609, -3.098853678,
+      1.085494124, 0.442563227, 4.71238898, 5.447501684;
+  dynamics::Workspace ws(*r.robot->model);
+  dynamics::forward_kinematics(*r.robot->model, ws, home);
+  r.targets = {{r.robot->tcp_frames[0],
+                dynamics::frame_placement(*r.robot->model, ws, r.robot->tcp_frames[0])}};
+  const OcpSolution drifted = solve_ocp(p, sc.settings);
+  r.guess_seed = home;
+  const OcpSolution seeded = solve_ocp(p, sc.settings);
+  ASSERT_EQ(drifted.status, OcpStatus::kSolved) << drifted.message;
+  ASSERT_EQ(seeded.status, OcpStatus::kSolved) << seeded.message;
+  const auto from_home = [&](const OcpSolution& s) {
+    return (s.q[0].bottomRows<1>().transpose() - home).norm();
+  };
+  EXPECT_LT(from_home(*seeded.guess), 1e-3);
+  EXPECT_GT(from_home(*drifted.guess), 1.0);
+  // The plan's end is free in the null space: it unwinds most of the way (2.7 against 10.7).
+  EXPECT_LT(from_home(seeded), 0.5 * from_home(drifted));
+  expect_feasible(p, seeded);
 }
 
 // Measured states are never exactly on the grasp: the offsets taken when the workpiece is

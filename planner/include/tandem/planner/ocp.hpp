@@ -33,6 +33,11 @@ struct OcpRobot {
   Eigen::VectorXd q0;                ///< start positions, size nq, within limits
   std::vector<FrameTarget> targets;  ///< TCP poses, by waypoint
   Eigen::VectorXd qd0 = {};          ///< start velocities, size nv, within limits; empty: at rest
+  /// Where the inverse kinematics of the guess starts (size nq); empty: q0, so that the guess
+  /// moves the least. A replanner retries from the robot's home: a redundant robot's
+  /// configuration drifts in its null space goal after goal, and robot A, 84 goals into a soak,
+  /// was planned 12.9 s back to a pose 0.8 s away from home's side.
+  Eigen::VectorXd guess_seed = {};
 };
 
 /// How a grasp couples its holders' TCPs at every knot.

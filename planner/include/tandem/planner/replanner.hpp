@@ -144,6 +144,8 @@ class Replanner {
   std::string missing_states() const;
   void solve_new_goal();
   void resolve();
+  // Whether every robot's newest state is from the plan in force's time on.
+  bool states_in_plan() const;
   // The starts predicted at plan time `start` from the measured tracking error at `now` (s),
   // less the tracking bands.
   void predict_starts(double now, double start, std::vector<Eigen::VectorXd>& q0,
