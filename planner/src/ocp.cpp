@@ -462,8 +462,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
           const int iq = q_index(k, static_cast<int>(r), j);
           // The start is fixed through its bounds (Ipopt removes fixed variables); the end is
           // at rest; waypoints in between are passed with any velocity.
-          x_l[iq] = k == 0 ? robots_[r].q0[j] : joint.lower;
-          x_u[iq] = k == 0 ? robots_[r].q0[j] : joint.upper;
+          const double margin =
+              std::min(settings_.position_margin, 0.25 * (joint.upper - joint.lower));
+          x_l[iq] = k == 0 ? robots_[r].q0[j] : joint.lower + margin;
+          x_u[iq] = k == 0 ? robots_[r].q0[j] : joint.upper - margin;
           const bool fixed = k == 0 || k == K_;
           const double v = k == 0 && robots_[r].qd0.size() > 0 ? robots_[r].qd0[j] : 0.0;
           const double v_max = settings_.limit_scale * joint.velocity_limit;

@@ -66,6 +66,7 @@ void target_error(const OcpRobot& r, const Eigen::VectorXd& q, int w, double& po
 
 OcpSettings replanning(OcpSettings s) {
   s.limit_scale = 0.95;
+  s.position_margin = 1e-3;
   s.start_overlap = 2e-3;
   s.warm_max_iterations = 12;
   return s;

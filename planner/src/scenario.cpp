@@ -100,7 +100,7 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
                 "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
                 "self_collision", "collision_margin", "screening_distance", "limit_scale",
-                "warm_max_iterations", "obstacle_margin", "start_overlap"});
+                "position_margin", "warm_max_iterations", "obstacle_margin", "start_overlap"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -142,6 +142,7 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("collision_margin")) s.collision_margin = v->as_double(0.0, 1.0);
   if (auto v = f.optional("screening_distance")) s.screening_distance = v->as_double(0.0, 1e9);
   if (auto v = f.optional("limit_scale")) s.limit_scale = v->as_double(0.1, 1.0);
+  if (auto v = f.optional("position_margin")) s.position_margin = v->as_double(0.0, 0.1);
   if (auto v = f.optional("warm_max_iterations")) s.warm_max_iterations = v->as_int(1, 100000);
   if (auto v = f.optional("obstacle_margin")) s.obstacle_margin = v->as_double(0.0, 1.0);
   if (auto v = f.optional("start_overlap")) s.start_overlap = v->as_double(0.0, 0.1);

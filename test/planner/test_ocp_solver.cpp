@@ -5,6 +5,7 @@
 
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/ocp.hpp"
+#include "tandem/planner/replanner.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 
@@ -198,6 +199,28 @@ TEST(OcpSolver, TheGuessStartsItsInverseKinematicsAtTheSeed) {
   // The plan's end is free in the null space: it unwinds most of the way (2.7 against 10.7).
   EXPECT_LT(from_home(seeded), 0.5 * from_home(drifted));
   expect_feasible(p, seeded);
+}
+
+// A start on a position limit (a replanner's robot B after its shoulder drifted there): the
+// knots after it keep position_margin inside, so the trajectory between them stays within the
+// limit too.
+TEST(OcpSolver, KnotsAfterTheStartKeepThePositionMargin) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpProblem p = sc.problem;
+  const auto& model = *p.robots[0].robot->model;
+  const int wrist = model.joint_id("wrist_3");
+  p.robots[0].q0[wrist] = model.joint(wrist).upper;
+  const OcpSettings settings = replanning(sc.settings);  // 1e-3 inside, 95 % of the limits
+  ASSERT_EQ(settings.position_margin, 1e-3);
+  const OcpSolution s = solve_ocp(p, settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  for (Eigen::Index k = 1; k < s.q[0].rows(); ++k)
+    for (int j = 0; j < model.nv(); ++j) {
+      EXPECT_LE(s.q[0](k, j), model.joint(j).upper - 1e-3 + 1e-8) << model.joint(j).name << k;
+      EXPECT_GE(s.q[0](k, j), model.joint(j).lower + 1e-3 - 1e-8) << model.joint(j).name << k;
+    }
+  const Verification v = verify(p, s);
+  EXPECT_LE(v.max_bound_violation, 1e-6) << v.bound_where;
 }
 
 // Measured states are never exactly on the grasp: the offsets taken when the workpiece is

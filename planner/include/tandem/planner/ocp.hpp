@@ -155,6 +155,10 @@ struct OcpSettings {
   /// robots': below 1 it leaves room for the velocities trapezoidal collocation lets bulge
   /// between knots (up to 6 % measured on re-solves) and for tracking errors.
   double limit_scale = 1.0;
+  /// rad or m the collocation knots after the start keep inside the position limits: between knots
+  /// the trajectory bulges past what the knots keep (6e-5 rad measured, by which a replanner's
+  /// verification refused plans of robot B when its shoulder had drifted onto its limit).
+  double position_margin = 0.0;
   /// Pairs enter the NLP where the trajectory brings them closer than this (m); a solve that
   /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
   /// more times. The answer is the full problem's: every pair stays constrained where it could

@@ -31,7 +31,8 @@
 namespace tandem::planner {
 
 /// `s` as the replanner solves it: within 95 % of the velocity and acceleration limits, the
-/// true ones a margin for the velocities that bulge between knots and for tracking errors, with
+/// true ones a margin for the velocities that bulge between knots and for tracking errors (and
+/// 1 mrad or mm inside the position limits, for the positions that bulge), with
 /// starts (measured states) allowed 2 mm inside the sphere margin, and re-solves capped at 12
 /// iterations: on the plan they take 0-2, and the rare one that needs more keeps the plan in
 /// force rather than run late (robot A, tandem bench replan: p99 30-35 ms with 30, 13-21 ms
