@@ -228,7 +228,6 @@ void PlannerDaemon::run(const std::atomic<bool>& stop) {
   std::thread receive([&] {
     while (!stop.load()) lcm_.handleTimeout(50);
   });
-  bool silence_reported = false;
   while (!stop.load()) {
     Inbox in;
     {
@@ -244,10 +243,10 @@ void PlannerDaemon::run(const std::atomic<bool>& stop) {
         std::chrono::steady_clock::duration(last_receipt_.load())};
     const double silence =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count();
-    if (!in.states.empty()) silence_reported = false;
-    if (!silence_reported && silence > replanner_.settings().state_timeout) {
+    if (!in.states.empty()) silence_reported_ = false;
+    if (!silence_reported_ && silence > replanner_.settings().state_timeout) {
       replanner_.on_silence(silence);
-      silence_reported = true;
+      silence_reported_ = true;
     }
   }
   receive.join();
