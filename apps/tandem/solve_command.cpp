@@ -240,6 +240,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   std::fprintf(f, ",\"ipopt_status\":%d,\"iterations\":%d,\"solve_time\":", s.ipopt_status,
                s.iterations);
   json::number(f, s.solve_time);
+  std::fprintf(f, ",\"setup_time\":");
+  json::number(f, s.setup_time);
   std::fprintf(f, ",\"t_opt\":");
   json::number(f, s.t_opt);
   std::fprintf(f, ",\"times\":");
@@ -329,8 +331,8 @@ int solve_command(const Args& args) {
     if (!json_file.empty()) write_json(json_file, scenario, s, nullptr);
     return 1;
   }
-  std::printf("  t_opt %.6f s, %d Ipopt iterations (status %d), solve %.1f ms\n", s.t_opt,
-              s.iterations, s.ipopt_status, 1e3 * s.solve_time);
+  std::printf("  t_opt %.6f s, %d Ipopt iterations (status %d), solve %.1f ms (+ %.1f ms setup)\n",
+              s.t_opt, s.iterations, s.ipopt_status, 1e3 * s.solve_time, 1e3 * s.setup_time);
   std::printf("  %d collision constraints in the NLP after %d screening round(s)\n",
               s.collision_rows, s.screening_rounds);
   if (scenario.problem.obstacles)

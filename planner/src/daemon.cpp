@@ -100,8 +100,15 @@ PlannerDaemon::PlannerDaemon(lcm::LCM& lcm,
           [this](const tandem::robot_state_t& msg, const std::string&) {
             if (receiving_) {
               last_receipt_ = std::chrono::steady_clock::now().time_since_epoch().count();
+              // Only the newest good state of a robot is kept; the others go in order, for
+              // their statuses (a bad state, or one older than the one kept: stale).
+              const bool bad = !replanner_.state_error(msg).empty();
               const std::lock_guard<std::mutex> lock(inbox_mutex_);
-              inbox_.states[msg.robot_id] = msg;
+              const auto kept = inbox_.states.find(msg.robot_id);
+              if (bad || (kept != inbox_.states.end() && msg.utime < kept->second.utime))
+                inbox_.events.push_back([this, msg] { replanner_.on_state(msg); });
+              else
+                inbox_.states[msg.robot_id] = msg;
               inbox_ready_.notify_one();
               return;
             }

@@ -1868,6 +1868,7 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   s.problem = problem;
   OcpSolution failed;
   std::vector<Number> guess;
+  const auto setup = std::chrono::steady_clock::now();
   s.nlp = prepare_nlp(s.problem, s.settings, guess, failed);
   if (!Ipopt::IsValid(s.nlp)) return failed;
   for (Grasp& g : s.problem.grasps)
@@ -1875,9 +1876,15 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
       for (size_t h = 1; h < g.holders.size(); ++h)
         g.offsets.push_back(grasp_offset(s.problem, g, h));
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
+  const double setup_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
-  if (s.settings.transcription == Transcription::kMultipleShooting)
-    return internal::solve_shooting(s.problem, s.settings, s.nlp->trajectory(guess.data()), *s.app);
+  if (s.settings.transcription == Transcription::kMultipleShooting) {
+    OcpSolution solution =
+        internal::solve_shooting(s.problem, s.settings, s.nlp->trajectory(guess.data()), *s.app);
+    solution.setup_time = setup_time;
+    return solution;
+  }
   const auto start = std::chrono::steady_clock::now();
   std::vector<Row> active = s.nlp->close_pairs(guess.data(), s.settings.screening_distance);
   s.nlp->set_active(active);
@@ -1886,6 +1893,7 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   const Ipopt::ApplicationReturnStatus status = solve_screened(
       *s.app, s.nlp, active, s.settings, false, s.settings.max_iterations, iterations, rounds);
   OcpSolution solution = s.finish(status, start, iterations, rounds);
+  solution.setup_time = setup_time;
   solution.guess = std::make_shared<const OcpSolution>(s.nlp->trajectory(guess.data()));
   return solution;
 }

@@ -90,8 +90,14 @@ Replanner::Replanner(std::vector<const description::RobotDescription*> robots,
   states_.resize(robots_.size());
 }
 
-std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& robot,
-                                   Measured& m) const {
+std::string Replanner::state_error(const tandem::robot_state_t& msg) const {
+  size_t robot = 0;
+  Measured m;
+  return check_fields(msg, robot, m);
+}
+
+std::string Replanner::check_fields(const tandem::robot_state_t& msg, size_t& robot,
+                                    Measured& m) const {
   robot = robots_.size();
   for (size_t r = 0; r < robots_.size(); ++r)
     if (robots_[r]->name == msg.robot_id) robot = r;
@@ -123,6 +129,14 @@ std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& rob
   }
   for (int j = 0; j < model.nv(); ++j)
     if (!seen[static_cast<size_t>(j)]) return who + "joint '" + model.joint(j).name + "' missing";
+  return "";
+}
+
+std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& robot,
+                                   Measured& m) const {
+  const std::string error = check_fields(msg, robot, m);
+  if (!error.empty()) return error;
+  const std::string who = "state of robot '" + msg.robot_id + "': ";
   const Measured& last = states_[robot];
   if (last.valid && msg.utime < last.utime)
     return who + "stale: utime " + std::to_string(msg.utime) + " is before the last state's " +
@@ -327,8 +341,8 @@ void Replanner::solve_new_goal() {
       first_error = error;
     }
     s = solver_.solve(problem, settings_.cold_time_limit);
-    cold_times_.push_back(s.solve_time);
-    spent += s.solve_time;
+    cold_times_.push_back(s.setup_time + s.solve_time);
+    spent += s.setup_time + s.solve_time;
     // The robots kept their clock running while it solved: the plan starts when it can arrive.
     const int64_t start = now_ + static_cast<int64_t>(std::llround((spent + kLatency) * 1e6));
     error =
@@ -544,7 +558,7 @@ void Replanner::replan_for_map() {
   }
   const OcpSolution s = map_solver_.solve(problem, budget - kLatency);
   last_solve_ = s;
-  cold_times_.push_back(s.solve_time);
+  cold_times_.push_back(s.setup_time + s.solve_time);
   tandem::trajectory_t msg;
   const std::string error =
       s.status == OcpStatus::kSolved
@@ -573,7 +587,8 @@ std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& 
     with_map = problem;
     with_map.obstacles = map_;
   }
-  const Verification v = verify(problem.obstacles == map_ ? problem : with_map, plan);
+  const Verification v =
+      verify(problem.obstacles == map_ ? problem : with_map, plan, 10, /*torques=*/false);
   if (v.max_bound_violation > 1e-6)
     return "verification: " + v.bound_where + " beyond its limit by " + str(v.max_bound_violation);
   // The start is a measured state, allowed start_overlap inside the margin (the knots after

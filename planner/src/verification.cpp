@@ -3,8 +3,10 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
+#include <string_view>
 
 #include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/error.hpp"
@@ -49,11 +51,46 @@ void interpolate(const OcpSolution& solution, size_t robot, double t, Eigen::Vec
 }
 
 namespace {
+// Every sphere's centre in the world, group by group (the distances below need no gradient: one
+// placement per sphere rather than two point Jacobians per pair, a tenth of the verification's
+// time for robot A's 10x resampling).
+void place_spheres(const dynamics::Model& model, const dynamics::Workspace& ws,
+                   const std::vector<dynamics::SphereGroup>& groups,
+                   std::vector<std::vector<Eigen::Vector3d>>& centers) {
+  centers.resize(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    centers[g].resize(groups[g].spheres.size());
+    for (size_t s = 0; s < groups[g].spheres.size(); ++s)
+      centers[g][s] = dynamics::sphere_center(model, ws, {&groups[g], static_cast<int>(s)});
+  }
+}
+
+// What dynamics::sphere_distance computes, from the centres.
+double surface_distance(const dynamics::Sphere& a, const Eigen::Vector3d& ca,
+                        const dynamics::Sphere& b, const Eigen::Vector3d& cb) {
+  return (ca - cb).norm() - a.radius - b.radius;
+}
+
 std::string at_time(const std::string& what, double t) {
   std::ostringstream s;
   s << what << " at t = " << t << " s";
   return s.str();
 }
+
+// Where a worst value is, as names, made a string once at the end: the worst values change at
+// many samples, and formatting each one took a third of the verification's time.
+struct Where {
+  std::array<std::string_view, 4> words{};
+  std::array<const char*, 3> between{" ", " ", " "};
+  double t = 0.0;
+  void into(std::string& text) const {
+    if (words[0].empty()) return;
+    std::string what(words[0]);
+    for (size_t i = 1; i < words.size(); ++i)
+      if (!words[i].empty()) (what += between[i - 1]) += words[i];
+    text = at_time(what, t);
+  }
+};
 
 // Robot r's spheres (placed in ws) against the octree's occupied leaves near them: each leaf's
 // box, or for a pruned leaf that reaches below the floor or into the self filter, its voxels.
@@ -110,7 +147,8 @@ void check_obstacles(const ObstacleMap& map, const std::vector<ObstacleSphere>& 
 }
 }  // namespace
 
-Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample) {
+Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample,
+                    bool torques) {
   const auto& robots = problem.robots;
   Verification v;
   v.max_bound_violation = -std::numeric_limits<double>::infinity();
@@ -120,11 +158,13 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
   v.samples = samples + 1;
   const std::vector<ObstacleSphere> spheres =
       problem.obstacles ? obstacle_spheres(problem) : std::vector<ObstacleSphere>{};
+  Where bound_where, torque_where, payload_where, collision_where;
   for (size_t r = 0; r < robots.size(); ++r) {
     const auto& robot = *robots[r].robot;
     const auto& model = *robot.model;
     dynamics::Workspace ws(model);
-    Eigen::VectorXd q, qd, qdd, gradient(model.nv()), tau_per_kg(model.nv()), tau_load;
+    Eigen::VectorXd q, qd, qdd, tau_per_kg(model.nv()), tau_load;
+    std::vector<std::vector<Eigen::Vector3d>> centers;
     // Where a workpiece's weight acts: the robot's grasp holders with their share of their
     // grasp's weight, or without grasps every TCP of the robot with an equal share (a payload
     // the robot carries alone).
@@ -162,25 +202,38 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
         for (const auto& [amount, kind] : excess)
           if (amount > v.max_bound_violation) {
             v.max_bound_violation = amount;
-            v.bound_where = at_time(robot.name + " joint " + joint.name + " " + kind, t);
+            bound_where = {{robot.name, "joint", joint.name, kind}, {" ", " ", " "}, t};
           }
       }
-      const Eigen::VectorXd tau = dynamics::rnea(model, ws, q, qd, qdd);
-      // A workpiece's weight at the holders adds torques linear in its mass: tau + m tau_per_kg.
-      // The torque ratio counts the workpieces' actual weight (the paper's wrench, Sec. V B).
-      tau_per_kg.setZero();
-      tau_load = tau;
-      for (const Holder& h : holders) {
-        const auto& J = dynamics::frame_jacobian(model, ws, h.frame,
-                                                 dynamics::ReferenceFrame::kLocalWorldAligned);
-        tau_per_kg -= J.topRows<3>().transpose() * (h.share * model.gravity());
-        tau_load -= J.topRows<3>().transpose() * (h.share * h.mass * model.gravity());
-      }
-      for (int j = 0; j < model.nv(); ++j) {
-        const double ratio = std::abs(tau_load[j]) / model.joint(j).effort_limit;
-        if (ratio > v.max_torque_ratio) {
-          v.max_torque_ratio = ratio;
-          v.torque_where = at_time(robot.name + " joint " + model.joint(j).name, t);
+      if (!torques) {
+        dynamics::forward_kinematics(model, ws, q);
+      } else {
+        const Eigen::VectorXd tau = dynamics::rnea(model, ws, q, qd, qdd);
+        // A workpiece's weight at the holders adds torques linear in its mass: tau + m tau_per_kg.
+        // The torque ratio counts the workpieces' actual weight (the paper's wrench, Sec. V B).
+        tau_per_kg.setZero();
+        tau_load = tau;
+        for (const Holder& h : holders) {
+          const auto& J = dynamics::frame_jacobian(model, ws, h.frame,
+                                                   dynamics::ReferenceFrame::kLocalWorldAligned);
+          tau_per_kg -= J.topRows<3>().transpose() * (h.share * model.gravity());
+          tau_load -= J.topRows<3>().transpose() * (h.share * h.mass * model.gravity());
+        }
+        for (int j = 0; j < model.nv(); ++j) {
+          const double ratio = std::abs(tau_load[j]) / model.joint(j).effort_limit;
+          if (ratio > v.max_torque_ratio) {
+            v.max_torque_ratio = ratio;
+            torque_where = {{robot.name, "joint", model.joint(j).name}, {" ", " ", " "}, t};
+          }
+        }
+        for (int j = 0; j < model.nv(); ++j) {
+          const double e = model.joint(j).effort_limit, t1 = tau_per_kg[j];
+          if (std::abs(t1) < 1e-12) continue;
+          const double m = std::max(0.0, (e - (t1 > 0 ? tau[j] : -tau[j])) / std::abs(t1));
+          if (m < v.max_payload) {
+            v.max_payload = m;
+            payload_where = {{robot.name, "joint", model.joint(j).name}, {" ", " ", " "}, t};
+          }
         }
       }
       for (size_t c = 0; c < robot.tcp_frames.size(); ++c) {
@@ -188,26 +241,19 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
         if (i > 0) v.tcp_path_lengths[first_tcp + c] += (p - previous[c]).norm();
         previous[c] = p;
       }
-      for (int j = 0; j < model.nv(); ++j) {
-        const double e = model.joint(j).effort_limit, t1 = tau_per_kg[j];
-        if (std::abs(t1) < 1e-12) continue;
-        const double m = std::max(0.0, (e - (t1 > 0 ? tau[j] : -tau[j])) / std::abs(t1));
-        if (m < v.max_payload) {
-          v.max_payload = m;
-          v.payload_where = at_time(robot.name + " joint " + model.joint(j).name, t);
-        }
-      }
-      // rnea placed every body at q: the collision spheres read those placements.
+      // Every body is placed at q: the collision spheres read those placements.
       const auto& collision = robot.collision;
+      place_spheres(model, ws, collision.self_groups, centers);
       for (const auto& [ga, gb] : collision.self_pairs) {
         const auto& A = collision.self_groups[static_cast<size_t>(ga)];
         const auto& B = collision.self_groups[static_cast<size_t>(gb)];
-        for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
-          for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb) {
-            const double d = dynamics::sphere_distance(model, ws, {&A, sa}, {&B, sb}, gradient);
+        for (size_t sa = 0; sa < A.spheres.size(); ++sa)
+          for (size_t sb = 0; sb < B.spheres.size(); ++sb) {
+            const double d = surface_distance(A.spheres[sa], centers[static_cast<size_t>(ga)][sa],
+                                              B.spheres[sb], centers[static_cast<size_t>(gb)][sb]);
             if (d < v.min_collision_distance) {
               v.min_collision_distance = d;
-              v.collision_where = at_time(robot.name + " " + A.name + "/" + B.name, t);
+              collision_where = {{robot.name, A.name, B.name}, {" ", "/", " "}, t};
             }
           }
       }
@@ -238,27 +284,34 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
     for (size_t h = 1; h < grasp.holders.size(); ++h)
       offsets.push_back(grasp_offset(problem, grasp, h));
   Eigen::VectorXd q, qd, qdd;
+  std::vector<std::vector<std::vector<Eigen::Vector3d>>> centers(robots.size());
+  struct {
+    size_t grasp = 0, holder = 0;
+    double t = -1.0;
+  } grasp_at;
   for (int i = 0; i <= samples && (robots.size() > 1 || !offsets.empty()); ++i) {
     const double t = solution.t_opt * i / samples;
     for (size_t r = 0; r < robots.size(); ++r) {
       interpolate(solution, r, t, q, qd, qdd);
-      dynamics::forward_kinematics(*robots[r].robot->model, ws[r], q);
+      const auto& robot = *robots[r].robot;
+      dynamics::forward_kinematics(*robot.model, ws[r], q);
+      place_spheres(*robot.model, ws[r], robot.collision.inter_robot_groups, centers[r]);
     }
     for (size_t ra = 0; ra < robots.size(); ++ra)
       for (size_t rb = ra + 1; rb < robots.size(); ++rb) {
         const auto& A = *robots[ra].robot;
         const auto& B = *robots[rb].robot;
-        Eigen::VectorXd ga(A.model->nv()), gb(B.model->nv());
-        for (const auto& GA : A.collision.inter_robot_groups)
-          for (const auto& GB : B.collision.inter_robot_groups)
-            for (int sa = 0; sa < static_cast<int>(GA.spheres.size()); ++sa)
-              for (int sb = 0; sb < static_cast<int>(GB.spheres.size()); ++sb) {
-                const double d = dynamics::sphere_distance(*A.model, ws[ra], {&GA, sa}, *B.model,
-                                                           ws[rb], {&GB, sb}, ga, gb);
+        for (size_t ia = 0; ia < A.collision.inter_robot_groups.size(); ++ia)
+          for (size_t ib = 0; ib < B.collision.inter_robot_groups.size(); ++ib)
+            for (size_t sa = 0; sa < A.collision.inter_robot_groups[ia].spheres.size(); ++sa)
+              for (size_t sb = 0; sb < B.collision.inter_robot_groups[ib].spheres.size(); ++sb) {
+                const auto& GA = A.collision.inter_robot_groups[ia];
+                const auto& GB = B.collision.inter_robot_groups[ib];
+                const double d = surface_distance(GA.spheres[sa], centers[ra][ia][sa],
+                                                  GB.spheres[sb], centers[rb][ib][sb]);
                 if (d < v.min_collision_distance) {
                   v.min_collision_distance = d;
-                  v.collision_where =
-                      at_time(A.name + " " + GA.name + "/" + B.name + " " + GB.name, t);
+                  collision_where = {{A.name, GA.name, B.name, GB.name}, {" ", "/", " "}, t};
                 }
               }
       }
@@ -282,11 +335,19 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
         if (position > v.max_grasp_position_error || angle > v.max_grasp_orientation_error) {
           v.max_grasp_position_error = std::max(v.max_grasp_position_error, position);
           v.max_grasp_orientation_error = std::max(v.max_grasp_orientation_error, angle);
-          v.grasp_where = at_time("grasp " + std::to_string(g) + " holder " + std::to_string(h), t);
+          grasp_at = {g, h, t};
         }
       }
     }
   }
+  if (grasp_at.t >= 0.0)
+    v.grasp_where = at_time(
+        "grasp " + std::to_string(grasp_at.grasp) + " holder " + std::to_string(grasp_at.holder),
+        grasp_at.t);
+  bound_where.into(v.bound_where);
+  torque_where.into(v.torque_where);
+  payload_where.into(v.payload_where);
+  collision_where.into(v.collision_where);
   return v;
 }
 

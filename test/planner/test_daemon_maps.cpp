@@ -16,21 +16,6 @@
 namespace tandem::planner {
 namespace {
 
-// Robot A where it stands, as the mock robots publish it.
-tandem::robot_state_t home_state(const description::RobotDescription& robot, int64_t utime) {
-  tandem::robot_state_t s{};
-  s.utime = utime;
-  s.robot_id = robot.name;
-  s.num_joints = robot.model->nv();
-  for (int j = 0; j < robot.model->nv(); ++j) {
-    s.joint_names.push_back(robot.model->joint(j).name);
-    s.q.push_back((*robot.home)[j]);
-    s.qd.push_back(0.0);
-    s.tau.push_back(0.0);
-  }
-  return s;
-}
-
 // A 0.2 m cube of 0.05 m voxels with its lower corner at `lo`.
 octomap::OcTree cube(const Eigen::Vector3d& lo) {
   octomap::OcTree tree(0.05);
@@ -82,7 +67,7 @@ TEST(DaemonMaps, BadMapsAreRefusedNamingTheProblemAndTheLastMapStays) {
   // A map before any state waits for one: the self filter needs where the robots are.
   d.send(channel, octomap_message(cube({1.0, 1.0, 0.5}), true, 100));
   EXPECT_EQ(d.daemon.replanner().map(), nullptr);
-  d.send(PlannerChannels{}.state, home_state(d.robot, 1'000'000));
+  d.send(PlannerChannels{}.state, test::home_state(d.robot, 1'000'000));
   const auto good = d.daemon.replanner().map();
   ASSERT_NE(good, nullptr);
   EXPECT_EQ(good->size(), 64u);
@@ -146,7 +131,7 @@ TEST(DaemonMaps, BadMapsAreRefusedNamingTheProblemAndTheLastMapStays) {
 // with the robot filtered out, and the robot's start stays valid for a goal.
 TEST(DaemonMaps, TheRobotsOwnVoxelsAreFilteredAtTheirNewestState) {
   Daemon d;
-  d.send(PlannerChannels{}.state, home_state(d.robot, 1'000'000));
+  d.send(PlannerChannels{}.state, test::home_state(d.robot, 1'000'000));
   // A slab through the platform (at the origin, 0.44 m spheres) and a cube far from it.
   octomap::OcTree tree = cube({1.5, 1.5, 0.5});
   for (double x = -0.3; x < 0.3; x += 0.05)

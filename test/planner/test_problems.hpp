@@ -3,6 +3,7 @@
 #include "tandem/description/robot.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/urdf.hpp"
+#include "tandem/robot_state_t.hpp"
 
 namespace tandem::planner::test {
 
@@ -10,6 +11,21 @@ namespace tandem::planner::test {
 inline description::RobotDescription robot(const std::string& name) {
   return description::load_robot_description(std::string(TANDEM_SOURCE_DIR) + "/config/robots/" +
                                              name + ".yaml");
+}
+
+/// A robot at rest at home, as the mock robots publish it.
+inline tandem::robot_state_t home_state(const description::RobotDescription& robot, int64_t utime) {
+  tandem::robot_state_t s{};
+  s.utime = utime;
+  s.robot_id = robot.name;
+  s.num_joints = robot.model->nv();
+  for (int j = 0; j < robot.model->nv(); ++j) {
+    s.joint_names.push_back(robot.model->joint(j).name);
+    s.q.push_back((*robot.home)[j]);
+    s.qd.push_back(0.0);
+    s.tau.push_back(0.0);
+  }
+  return s;
 }
 
 /// The pose of robot A's TCP at home, moved by `offset` (m, world) and turned by `yaw` (rad)

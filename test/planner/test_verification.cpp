@@ -42,6 +42,16 @@ TEST(Verification, RobotAReach) {
   EXPECT_LT(v.terminal_orientation_error, 1e-6);
   ASSERT_EQ(v.tcp_path_lengths.size(), 1u);
   EXPECT_GT(v.tcp_path_lengths[0], (goal.p - dynamics::frame_placement(model, ws, tcp).p).norm());
+  // The daemon's check, the constraints alone: the same figures and places, no torques.
+  const Verification c = verify(problem, s, 10, /*torques=*/false);
+  EXPECT_EQ(c.max_bound_violation, v.max_bound_violation);
+  EXPECT_EQ(c.bound_where, v.bound_where);
+  EXPECT_EQ(c.min_collision_distance, v.min_collision_distance);
+  EXPECT_EQ(c.collision_where, v.collision_where);
+  EXPECT_EQ(c.terminal_position_error, v.terminal_position_error);
+  EXPECT_EQ(c.tcp_path_lengths, v.tcp_path_lengths);
+  EXPECT_EQ(c.max_torque_ratio, 0.0);
+  EXPECT_TRUE(std::isinf(c.max_payload));
 
   // The payload limit, checked with RNEA's own external wrench: at that mass the worst joint
   // just reaches its effort limit, and 1 % less stays within every limit.

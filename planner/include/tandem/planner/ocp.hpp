@@ -187,7 +187,10 @@ struct OcpSolution {
   int screening_rounds = 0;  ///< solves run
   /// OcpSolver::resolve: started from the accepted solution shifted; and on the same NLP object.
   bool warm = false, reused_nlp = false;
-  double solve_time = 0.0;          ///< s, wall clock of Ipopt
+  double solve_time = 0.0;  ///< s, wall clock of Ipopt
+  /// s, OcpSolver::solve before Ipopt: the checks, the guess's inverse kinematics and building
+  /// the NLP (a cold solve takes setup_time + solve_time; a re-solve has none: 0).
+  double setup_time = 0.0;
   double t_opt = 0.0;               ///< s, the sum of the phase durations
   Eigen::VectorXd phase_durations;  ///< s, one per waypoint
   Eigen::VectorXd times;            ///< knot times from 0 to t_opt, size P N + 1

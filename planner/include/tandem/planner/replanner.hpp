@@ -99,6 +99,11 @@ class Replanner {
 
   /// A measured state; refused with a status message naming the problem when it cannot be used.
   void on_state(const tandem::robot_state_t& msg);
+  /// What is wrong with a state in itself (its robot, joints and their values; not its time), ""
+  /// when nothing. Reads only what construction fixed, so another thread may call it: the
+  /// daemon's receiving thread keeps only the newest state of a robot, and checks each with it
+  /// first (a bad state overwritten before the planning thread saw it had no status).
+  std::string state_error(const tandem::robot_state_t& msg) const;
   /// A new goal (preempting the one being worked on), solved at the next update(), or a cancel.
   void on_goal(const tandem::goal_t& msg);
   /// A message that could not be decoded: a status message names it.
@@ -121,7 +126,8 @@ class Replanner {
   const ReplannerSettings& settings() const { return settings_; }
   int64_t plan_id() const { return plan_id_; }
   int64_t goal_id() const { return goal_id_; }
-  /// Wall times (s) and Ipopt iterations of every re-solve and cold solve so far.
+  /// Wall times (s) and Ipopt iterations of every re-solve and cold solve so far (a cold solve's
+  /// its setup too: OcpSolution::setup_time + solve_time).
   const std::vector<double>& resolve_times() const { return resolve_times_; }
   const std::vector<int>& resolve_iterations() const { return resolve_iterations_; }
   const std::vector<double>& cold_times() const { return cold_times_; }
@@ -141,6 +147,7 @@ class Replanner {
   /// The goal as a problem, its starts filled in when it is solved (its id is goal_id_).
   std::string check_goal(const tandem::goal_t& msg, OcpProblem& goal) const;
   std::string check_state(const tandem::robot_state_t& msg, size_t& robot, Measured& m) const;
+  std::string check_fields(const tandem::robot_state_t& msg, size_t& robot, Measured& m) const;
   // Empty when every robot has a state within state_timeout of now_; else who has not.
   std::string missing_states() const;
   void solve_new_goal();

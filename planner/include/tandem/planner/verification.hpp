@@ -50,8 +50,11 @@ struct Verification {
 /// m beyond a sphere's surface within which verification looks for occupied voxels.
 inline constexpr double kObstacleReach = 0.3;
 
-/// Verifies `solution` of the problem `robots` at `resample` points per interval.
-Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample = 10);
+/// Verifies `solution` of `problem` at `resample` points per interval. `torques` false leaves out
+/// the torques and the payload (max_torque_ratio 0, max_payload infinity): the constraints alone,
+/// as the daemon checks every plan before it publishes it (a third of the time for robot B).
+Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample = 10,
+                    bool torques = true);
 
 /// What robots did, as opposed to what was planned: per robot, states sampled at the same
 /// instants, `period` s apart (q[r][k], qd[r][k]; no accelerations: unchecked), verified against
