@@ -34,6 +34,7 @@ endif()
 # Libraries, lowest first: each folder is one library and depends only on those above it.
 add_subdirectory(lcmtypes)
 add_subdirectory(messaging)
+add_subdirectory(kkt)
 add_subdirectory(dynamics)
 add_subdirectory(description)
 add_subdirectory(planner)

@@ -9,7 +9,7 @@ add_library(tandem::planner ALIAS tandem_planner)
 target_include_directories(tandem_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_planner PUBLIC tandem::description tandem::dynamics tandem::lcmtypes
                                      tandem::messaging
-                                     PkgConfig::IPOPT octomap
+                                     PkgConfig::IPOPT octomap tandem::kkt
                                      PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial
                                              SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
                                              tandem::warnings)

@@ -100,7 +100,8 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
                 "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
                 "self_collision", "collision_margin", "screening_distance", "limit_scale",
-                "position_margin", "warm_max_iterations", "obstacle_margin", "start_overlap"});
+                "position_margin", "warm_max_iterations", "obstacle_margin", "start_overlap",
+                "linear_solver"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -138,6 +139,15 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("barrier_init")) s.barrier_init = v->as_double(1e-12, 1e3);
   if (auto v = f.optional("max_final_time")) s.max_final_time = v->as_double(1e-3, 3600.0);
   if (auto v = f.optional("exact_hessian")) s.exact_hessian = v->as_bool();
+  if (auto v = f.optional("linear_solver")) {
+    const std::string l = v->as_string();
+    if (l == "ldlt")
+      s.linear_solver = LinearSolver::kLdlt;
+    else if (l == "mumps")
+      s.linear_solver = LinearSolver::kMumps;
+    else
+      v->fail("'" + l + "': expected ldlt or mumps");
+  }
   if (auto v = f.optional("self_collision")) s.self_collision = v->as_bool();
   if (auto v = f.optional("collision_margin")) s.collision_margin = v->as_double(0.0, 1.0);
   if (auto v = f.optional("screening_distance")) s.screening_distance = v->as_double(0.0, 1e9);

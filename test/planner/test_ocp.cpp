@@ -10,6 +10,7 @@
 #include "tandem/dynamics/urdf.hpp"
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner/pose_error.hpp"
+#include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 #include "test_problems.hpp"
 
@@ -244,6 +245,25 @@ TEST(Ocp, ExactHessianAndQuasiNewtonAgree) {
   ASSERT_EQ(exact.status, OcpStatus::kSolved) << exact.message;
   ASSERT_EQ(lbfgs.status, OcpStatus::kSolved) << lbfgs.message;
   EXPECT_NEAR(exact.t_opt, lbfgs.t_opt, 1e-5);
+}
+
+// Tandem's LDL^T and MUMPS factorize the same KKT matrices: the same iterates, so the same
+// iterations and optimum, on one robot and on the cooperative pair (its grasps and inter-robot
+// pairs make the matrices that fill in most).
+TEST(Ocp, TheLinearSolversAgree) {
+  for (const char* name : {"robot_a_point_to_point", "cooperative_panel"}) {
+    const Scenario scenario =
+        load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml");
+    OcpSettings settings = scenario.settings;
+    settings.linear_solver = LinearSolver::kLdlt;
+    const OcpSolution ldlt = solve_ocp(scenario.problem, settings);
+    settings.linear_solver = LinearSolver::kMumps;
+    const OcpSolution mumps = solve_ocp(scenario.problem, settings);
+    ASSERT_EQ(ldlt.status, OcpStatus::kSolved) << name << ": " << ldlt.message;
+    ASSERT_EQ(mumps.status, OcpStatus::kSolved) << name << ": " << mumps.message;
+    EXPECT_NEAR(ldlt.t_opt, mumps.t_opt, 1e-5 * mumps.t_opt) << name;
+    EXPECT_LE(std::abs(ldlt.iterations - mumps.iterations), 3) << name;
+  }
 }
 
 TEST(Ocp, UnreachableAndInvalidStartAreReportedBeforeSolving) {

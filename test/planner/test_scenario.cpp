@@ -112,6 +112,8 @@ TEST(Scenario, Errors) {
                "field 'ocp.model': 'rigid': expected int or fd");
   expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = 1; },
                "field 'ocp.intervals': value 1 out of range");
+  expect_error([](YAML::Node& d) { d["ocp"]["linear_solver"] = "ma27"; },
+               "field 'ocp.linear_solver': 'ma27': expected ldlt or mumps");
   expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },
                "field 'ocp.transcription': 'pseudospectral': expected trapezoidal, "
                "hermite_simpson or multiple_shooting");

@@ -100,6 +100,12 @@ enum class Transcription {
 };
 
 /// The robots' equations of motion in the OCP.
+/// The sparse symmetric indefinite solver of Ipopt's KKT systems.
+enum class LinearSolver {
+  kLdlt,   ///< Tandem's (tandem::kkt::SparseLdlt, through Ipopt's Pardiso interface)
+  kMumps,  ///< Ipopt's MUMPS
+};
+
 enum class DynamicsModel {
   kIntegrator,       ///< INT (eq. 10): u = qdd for every joint
   kForwardDynamics,  ///< FD (eq. 9): platform joints by acceleration, the others by torque through
@@ -133,6 +139,13 @@ struct OcpSettings {
   /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
   /// iterations and t_opt (PORD, 4, was slower on all but the panel).
   int mumps_pivot_order = 6;
+  /// Tandem's LDL^T by default: the same iterates as MUMPS (it factorizes the same matrices),
+  /// and the KKT solves of robot A 16x faster (Ipopt's PDSystemSolverTotal 98 -> 6 ms for the
+  /// point-to-point solve), where MUMPS is mostly overhead; the two-robot problems gain less
+  /// (their factors fill in more: 276 000 nonzeros for 5600 rows against robot A's 14 000).
+  /// With the quasi-Newton Hessian (always with FD) MUMPS is used whatever this says (ocp.cpp
+  /// says why).
+  LinearSolver linear_solver = LinearSolver::kLdlt;
   /// CVODES settings of multiple shooting (the integration of each interval).
   ShootingSettings shooting;
   double max_final_time = 60.0;  ///< s, upper bound of t_f

@@ -1,0 +1,2 @@
+tandem_add_gtest(test_kkt test_ldlt.cpp)
+target_link_libraries(test_kkt PRIVATE tandem::kkt)

@@ -1,0 +1,123 @@
+// SparseLdlt against dense Eigen on KKT matrices like Ipopt's: [H + S, J^T; J, -c I], with H
+// indefinite, zero or tiny c (equality rows of zero diagonal), random sparsity. The solution
+// must solve the system and the inertia must be the eigenvalues' signs.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "tandem/kkt/ldlt.hpp"
+
+namespace tandem::kkt {
+namespace {
+
+struct Kkt {
+  Eigen::MatrixXd dense;
+  std::vector<int> rows, cols;
+  std::vector<double> values;
+};
+
+// n primal rows, m constraint rows; each primal couples to a few others, each constraint to a
+// few primals. `delta` is added to the primal diagonal and `-c` to the constraint diagonal.
+Kkt random_kkt(int n, int m, double delta, double c, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> primal(0, n - 1);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n + m, n + m);
+  for (int i = 0; i < n; ++i) {
+    A(i, i) += u(rng) + delta;  // indefinite Hessian diagonal
+    for (int k = 0; k < 2; ++k) {
+      const int j = primal(rng);
+      if (j == i) continue;
+      const double v = 0.5 * u(rng);
+      A(i, j) += v;
+      A(j, i) += v;
+    }
+  }
+  for (int r = 0; r < m; ++r) {
+    for (int k = 0; k < 3; ++k) {
+      const int j = primal(rng);
+      const double v = u(rng);
+      A(n + r, j) += v;
+      A(j, n + r) += v;
+    }
+    A(n + r, n + r) = -c;
+  }
+  Kkt kkt;
+  kkt.dense = A;
+  // The upper triangle, with every diagonal entry (Ipopt gives them all), shuffled.
+  for (int j = 0; j < n + m; ++j)
+    for (int i = 0; i <= j; ++i)
+      if (i == j || A(i, j) != 0.0) {
+        kkt.rows.push_back(i);
+        kkt.cols.push_back(j);
+        kkt.values.push_back(A(i, j));
+      }
+  std::vector<size_t> perm(kkt.rows.size());
+  for (size_t e = 0; e < perm.size(); ++e) perm[e] = e;
+  std::shuffle(perm.begin(), perm.end(), rng);
+  Kkt shuffled = kkt;
+  for (size_t e = 0; e < perm.size(); ++e) {
+    shuffled.rows[e] = kkt.rows[perm[e]];
+    shuffled.cols[e] = kkt.cols[perm[e]];
+    shuffled.values[e] = kkt.values[perm[e]];
+  }
+  return shuffled;
+}
+
+class Kkts : public ::testing::TestWithParam<std::tuple<double, double>> {};
+
+TEST_P(Kkts, SolvesAndCountsTheInertia) {
+  const auto [delta, c] = GetParam();
+  int checked = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const int n = 30 + static_cast<int>(seed) * 7, m = n / 2;
+    const Kkt kkt = random_kkt(n, m, delta, c, seed);
+    const Eigen::VectorXd eig =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(kkt.dense).eigenvalues();
+    // Well away from singular: the inertia is then well defined, and the solve meaningful.
+    if (eig.cwiseAbs().minCoeff() < 1e-6) continue;
+    ++checked;
+    SparseLdlt ldlt;
+    ldlt.analyse(n + m, kkt.rows, kkt.cols);
+    const Inertia inertia = ldlt.factor(kkt.values.data());
+    EXPECT_EQ(inertia.negative, (eig.array() < 0).count()) << "seed " << seed;
+    EXPECT_EQ(inertia.positive, (eig.array() > 0).count()) << "seed " << seed;
+    Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n + m, -1.0, 2.0);
+    Eigen::VectorXd x = b;
+    ldlt.solve(x.data());
+    // Static pivoting factorizes a nearby matrix: the residual is small, not zero, and one
+    // step of refinement (what Ipopt does when it is not small enough) makes it so.
+    const double cond = eig.cwiseAbs().maxCoeff() / eig.cwiseAbs().minCoeff();
+    Eigen::VectorXd r = b - kkt.dense * x;
+    Eigen::VectorXd dx = r;
+    ldlt.solve(dx.data());
+    x += dx;
+    r = b - kkt.dense * x;
+    EXPECT_LT(r.norm() / b.norm(), 1e-12 * cond)
+        << "seed " << seed << ", " << inertia.perturbed << " pivots perturbed";
+    // Refactorizing new values on the same pattern (Ipopt's every iteration).
+    std::vector<double> scaled = kkt.values;
+    for (double& v : scaled) v *= 2.0;
+    ldlt.factor(scaled.data());
+    Eigen::VectorXd y = b;
+    ldlt.solve(y.data());
+    EXPECT_LT((2.0 * kkt.dense * y - b).norm() / b.norm(), 1e-6 * cond) << "seed " << seed;
+  }
+  EXPECT_GE(checked, 15);
+}
+
+// Regularized (delta > 0, c > 0: quasi-definite), equality rows of zero diagonal, and the
+// Hessian left indefinite.
+INSTANTIATE_TEST_SUITE_P(Regularizations, Kkts,
+                         ::testing::Values(std::make_tuple(2.0, 1e-8), std::make_tuple(2.0, 0.0),
+                                           std::make_tuple(0.0, 0.0)));
+
+TEST(SparseLdlt, RefusesEntriesOutsideTheMatrix) {
+  SparseLdlt ldlt;
+  EXPECT_THROW(ldlt.analyse(2, {0, 2}, {0, 1}), std::invalid_argument);
+  EXPECT_THROW(ldlt.analyse(2, {0}, {0, 1}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tandem::kkt
