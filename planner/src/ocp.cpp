@@ -1850,14 +1850,14 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
   const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
-  // Tandem's LDL^T with the exact Hessian only: with the quasi-Newton one (the FD model) its
-  // static pivoting left robot A's FD reach and the FD bang-bang stalling at a dual
-  // infeasibility of 2e-10 ("search direction too small"), where MUMPS's threshold pivoting
-  // converges; the low-rank update's solves amplify what the perturbed pivots leave.
-  app->Options()->SetStringValue("linear_solver",
-                                 exact && settings.linear_solver == LinearSolver::kLdlt
-                                     ? kkt::ipopt_linear_solver()
-                                     : "mumps");
+  // Tandem's LDL^T with the exact Hessian only: with the quasi-Newton one (the FD model, and
+  // multiple shooting) its static pivoting left robot A's FD reach and the FD bang-bang
+  // stalling at a dual infeasibility of 2e-10 ("search direction too small"), where MUMPS's
+  // threshold pivoting converges: the low-rank update's solves amplify what the perturbed
+  // pivots leave.
+  const bool ldlt = exact && settings.transcription != Transcription::kMultipleShooting &&
+                    settings.linear_solver == LinearSolver::kLdlt;
+  app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
   // By default MUMPS's analysis permutes the KKT matrix by a maximum-weight matching (MC64); on
   // these (INT, exact Hessian) it cost time and bought nothing. Without it (tandem bench table1,
   // casadi/compare.py): the cooperative panel's cold solve 732 -> 513 ms and its analysis

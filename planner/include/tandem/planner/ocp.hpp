@@ -143,8 +143,8 @@ struct OcpSettings {
   /// and the KKT solves of robot A 16x faster (Ipopt's PDSystemSolverTotal 98 -> 6 ms for the
   /// point-to-point solve), where MUMPS is mostly overhead; the two-robot problems gain less
   /// (their factors fill in more: 276 000 nonzeros for 5600 rows against robot A's 14 000).
-  /// With the quasi-Newton Hessian (always with FD) MUMPS is used whatever this says (ocp.cpp
-  /// says why).
+  /// With the quasi-Newton Hessian (always with FD and multiple shooting) MUMPS is used
+  /// whatever this says (ocp.cpp says why).
   LinearSolver linear_solver = LinearSolver::kLdlt;
   /// CVODES settings of multiple shooting (the integration of each interval).
   ShootingSettings shooting;
