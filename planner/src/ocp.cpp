@@ -1850,14 +1850,6 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
   const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
-  // Tandem's LDL^T with the exact Hessian only: with the quasi-Newton one (the FD model, and
-  // multiple shooting) its static pivoting left robot A's FD reach and the FD bang-bang
-  // stalling at a dual infeasibility of 2e-10 ("search direction too small"), where MUMPS's
-  // threshold pivoting converges: the low-rank update's solves amplify what the perturbed
-  // pivots leave.
-  const bool ldlt = exact && settings.transcription != Transcription::kMultipleShooting &&
-                    settings.linear_solver == LinearSolver::kLdlt;
-  app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
   // By default MUMPS's analysis permutes the KKT matrix by a maximum-weight matching (MC64); on
   // these (INT, exact Hessian) it cost time and bought nothing. Without it (tandem bench table1,
   // casadi/compare.py): the cooperative panel's cold solve 732 -> 513 ms and its analysis
@@ -1868,6 +1860,21 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
 }
 
 OcpSolver::~OcpSolver() = default;
+
+namespace {
+// Ipopt's linear_solver for a problem (OcpSettings::linear_solver). Tandem's LDL^T with the
+// exact Hessian only: with the quasi-Newton one (the FD model, and multiple shooting) its static
+// pivoting left robot A's FD reach and the FD bang-bang stalling at a dual infeasibility of 2e-10
+// ("search direction too small"), where MUMPS's threshold pivoting converges: the low-rank
+// update's solves amplify what the perturbed pivots leave.
+const char* linear_solver_for(const OcpSettings& settings, const OcpProblem& problem) {
+  const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics &&
+                     settings.transcription != Transcription::kMultipleShooting;
+  const bool ldlt = settings.linear_solver == LinearSolver::kLdlt ||
+                    (settings.linear_solver == LinearSolver::kAuto && problem.robots.size() == 1);
+  return exact && ldlt ? kkt::ipopt_linear_solver() : "mumps";
+}
+}  // namespace
 
 OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   Impl& s = *impl_;
@@ -1885,6 +1892,8 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
       for (size_t h = 1; h < g.holders.size(); ++h)
         g.offsets.push_back(grasp_offset(s.problem, g, h));
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
+  // Re-solves keep it: they start from this problem.
+  s.app->Options()->SetStringValue("linear_solver", linear_solver_for(s.settings, s.problem));
   const double setup_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
