@@ -8,6 +8,7 @@
 //
 // IPARM(14), the perturbed pivots, is reported 0: on perturbed pivots Ipopt redoes the analysis
 // (Pardiso's depends on the values, this one's does not), which here would only repeat it.
+#include <algorithm>
 #include <cstddef>
 #include <new>
 #include <vector>
@@ -18,9 +19,8 @@ namespace {
 
 struct Factorization {
   tandem::kkt::SparseLdlt ldlt;
-  std::vector<int> rows, cols;  ///< 0-based, of the upper-triangle entries kept
-  std::vector<int> source;      ///< entry -> its index in Ipopt's value array
-  std::vector<double> values;
+  std::vector<int> source;     ///< entry -> its index in Ipopt's value array
+  std::vector<double> values;  ///< the entries' values, gathered for factor()
 };
 
 Factorization*& handle(void** pt) {
@@ -66,16 +66,17 @@ void pardiso(void** pt, const int* /*maxfct*/, const int* /*mnum*/, const int* m
       if (*phase == 11 || f == nullptr) {
         delete f;
         f = new Factorization;
+        std::vector<int> rows, cols;  // 0-based, of the upper-triangle entries kept
         for (int i = 0; i < *n; ++i)
           for (int k = ia[i] - 1; k < ia[i + 1] - 1; ++k) {
             const int j = ja[k] - 1;
             if (j < i) continue;  // a whole matrix given: its lower triangle repeats the upper
-            f->rows.push_back(i);
-            f->cols.push_back(j);
+            rows.push_back(i);
+            cols.push_back(j);
             f->source.push_back(k);
           }
         f->values.resize(f->source.size());
-        f->ldlt.analyse(*n, f->rows, f->cols);
+        f->ldlt.analyse(*n, rows, cols);
       }
     }
     if (f == nullptr) {
@@ -90,14 +91,15 @@ void pardiso(void** pt, const int* /*maxfct*/, const int* /*mnum*/, const int* m
       iparm[22] = inertia.negative;
     }
     if (*phase == 13 || *phase == 23 || *phase == 33) {
-      for (int r = 0; r < *nrhs; ++r) {
-        double* column = b + static_cast<std::size_t>(r) * static_cast<std::size_t>(*n);
-        f->ldlt.solve(column);
-        if (iparm[5] == 0)
-          for (int i = 0; i < *n; ++i)
-            x[static_cast<std::size_t>(r) * static_cast<std::size_t>(*n) + i] = column[i];
-      }
-      iparm[6] = 0;  // iterative refinement steps: Ipopt refines on the whole system itself
+      // IPARM(6) = 1: the solution overwrites B (Ipopt's setting); 0: it goes to X, B kept.
+      double* solution = iparm[5] == 1 ? b : x;
+      const auto size = static_cast<std::size_t>(*nrhs) * static_cast<std::size_t>(*n);
+      if (solution != b) std::copy(b, b + size, solution);
+      for (int r = 0; r < *nrhs; ++r)
+        f->ldlt.solve(solution + static_cast<std::size_t>(r) * static_cast<std::size_t>(*n));
+      // Refinement steps Pardiso reports; SparseLdlt's own (after perturbed pivots) are not
+      // counted, Ipopt only prints this.
+      iparm[6] = 0;
     }
   } catch (const std::bad_alloc&) {
     *error = -2;  // Pardiso: not enough memory

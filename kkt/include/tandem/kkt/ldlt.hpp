@@ -8,8 +8,9 @@
 // approximate minimum degree (Eigen's AMD), with static pivoting instead of 2x2 pivots: a pivot
 // smaller than `pivot_tolerance` times its row's largest entry is replaced by that size with its
 // sign (zero: negative, the sign of a constraint row of a KKT matrix). The factorization is then
-// that of a nearby matrix; Ipopt's iterative refinement on the true system absorbs the
-// difference, as with the static pivoting of Pardiso (IPARM(10)) and MA57.
+// that of a nearby matrix; solve() refines on the matrix itself and Ipopt's iterative refinement
+// on the whole system absorbs the rest, as with the static pivoting of Pardiso (IPARM(10)) and
+// MA57.
 #include <vector>
 
 namespace tandem::kkt {
