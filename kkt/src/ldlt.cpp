@@ -1,5 +1,8 @@
 #include "tandem/kkt/ldlt.hpp"
 
+#include <metis.h>
+
+#include <Eigen/Dense>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCore>
 #include <algorithm>
@@ -8,171 +11,655 @@
 #include <string>
 
 namespace tandem::kkt {
+namespace {
 
-void SparseLdlt::analyse(int n, const std::vector<int>& rows, const std::vector<int>& cols) {
-  if (n < 0 || rows.size() != cols.size())
-    throw std::invalid_argument("SparseLdlt::analyse: a negative size or rows and cols differ");
-  n_ = n;
-  const size_t nnz = rows.size();
-  for (size_t e = 0; e < nnz; ++e)
-    if (rows[e] < 0 || rows[e] >= n || cols[e] < 0 || cols[e] >= n)
-      throw std::invalid_argument("SparseLdlt::analyse: entry " + std::to_string(e) +
-                                  " outside the matrix");
-  // The ordering, from the whole symmetric pattern.
+using Index = std::size_t;
+using Panel = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+
+Index at(int i) {
+  return static_cast<Index>(i);
+}
+
+// Multiply-adds above which a front's products go to Eigen's blocked kernels.
+constexpr long kBlocked = 20000;
+
+// The lower triangle of a symmetric pattern by columns (0..n-1), in the positions given by
+// `position`: rows below the diagonal only.
+void lower_by_columns(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+                      const std::vector<int>& position, std::vector<int>& start,
+                      std::vector<int>& index) {
+  start.assign(at(n) + 1, 0);
+  for (Index e = 0; e < rows.size(); ++e) {
+    const int a = position[at(rows[e])], b = position[at(cols[e])];
+    if (a != b) ++start[at(std::min(a, b)) + 1];
+  }
+  for (int j = 0; j < n; ++j) start[at(j) + 1] += start[at(j)];
+  std::vector<int> next(start.begin(), start.end() - 1);
+  index.assign(at(start.back()), 0);
+  for (Index e = 0; e < rows.size(); ++e) {
+    const int a = position[at(rows[e])], b = position[at(cols[e])];
+    if (a != b) index[at(next[at(std::min(a, b))]++)] = std::max(a, b);
+  }
+}
+
+// The elimination tree and the nonzeros of each column of L below the diagonal, from the lower
+// pattern by columns (row subtrees, as in Davis' LDL: row k of L is the set of tree paths from
+// the nonzeros of row k of A towards k).
+void elimination_tree(int n, const std::vector<int>& start, const std::vector<int>& index,
+                      std::vector<int>& parent, std::vector<int>& below) {
+  // Row k of the lower triangle is column k of the upper: transpose the pattern.
+  std::vector<int> ustart(at(n) + 1, 0), uindex(index.size());
+  for (int r : index) ++ustart[at(r) + 1];
+  for (int j = 0; j < n; ++j) ustart[at(j) + 1] += ustart[at(j)];
+  std::vector<int> next(ustart.begin(), ustart.end() - 1);
+  for (int j = 0; j < n; ++j)
+    for (int p = start[at(j)]; p < start[at(j) + 1]; ++p) uindex[at(next[at(index[at(p)])]++)] = j;
+  parent.assign(at(n), -1);
+  below.assign(at(n), 0);
+  std::vector<int> flag(at(n), -1);
+  for (int k = 0; k < n; ++k) {
+    flag[at(k)] = k;
+    for (int p = ustart[at(k)]; p < ustart[at(k) + 1]; ++p)
+      for (int i = uindex[at(p)]; flag[at(i)] != k; i = parent[at(i)]) {
+        if (parent[at(i)] == -1) parent[at(i)] = k;
+        ++below[at(i)];
+        flag[at(i)] = k;
+      }
+  }
+}
+
+// Multiply-adds of a simplicial factorization in the order `sequence`: what the orderings are
+// compared by.
+double operations(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+                  const std::vector<int>& sequence) {
+  std::vector<int> position(at(n)), start, index, parent, below;
+  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
+  lower_by_columns(n, rows, cols, position, start, index);
+  elimination_tree(n, start, index, parent, below);
+  double total = 0.0;
+  for (int c : below) total += static_cast<double>(c) * c;
+  return total;
+}
+
+// Approximate minimum degree (Eigen's AMD) and, where that leaves a factorization of more than
+// ~10^6 operations (then worth METIS' 10-30 ms, once per analysis), nested dissection (METIS); the
+// one of fewer operations. On the OCP's KKT matrices, chains of time steps, nested dissection cuts
+// them threefold for two robots; for one, AMD is as good and much quicker.
+std::vector<int> fill_reducing_order(int n, const std::vector<int>& rows,
+                                     const std::vector<int>& cols) {
   std::vector<Eigen::Triplet<double, int>> triplets;
-  triplets.reserve(2 * nnz + static_cast<size_t>(n));
-  for (size_t e = 0; e < nnz; ++e) {
+  triplets.reserve(2 * rows.size() + at(n));
+  for (Index e = 0; e < rows.size(); ++e) {
     triplets.emplace_back(rows[e], cols[e], 1.0);
     if (rows[e] != cols[e]) triplets.emplace_back(cols[e], rows[e], 1.0);
   }
   for (int i = 0; i < n; ++i) triplets.emplace_back(i, i, 1.0);
-  Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern(n, n);
-  pattern.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order;
-  Eigen::AMDOrdering<int>()(pattern, order);
-  order_.assign(order.indices().data(), order.indices().data() + n);
-  std::vector<int> position(static_cast<size_t>(n));
-  for (int k = 0; k < n; ++k) position[static_cast<size_t>(order_[static_cast<size_t>(k)])] = k;
-
-  // The permuted upper triangle by columns, and where each entry goes.
-  ap_.assign(static_cast<size_t>(n) + 1, 0);
-  std::vector<int> row(nnz), col(nnz);
-  for (size_t e = 0; e < nnz; ++e) {
-    const int a = position[static_cast<size_t>(rows[e])],
-              b = position[static_cast<size_t>(cols[e])];
-    row[e] = std::min(a, b);
-    col[e] = std::max(a, b);
-    ++ap_[static_cast<size_t>(col[e]) + 1];
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> graph(n, n);
+  graph.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
+  Eigen::AMDOrdering<int>()(graph, amd);
+  std::vector<int> best(amd.indices().data(), amd.indices().data() + n);
+  const double amd_operations = operations(n, rows, cols, best);
+  if (amd_operations < 1e6) return best;
+  std::vector<idx_t> start(at(n) + 1, 0), adjacent;
+  adjacent.reserve(2 * rows.size());
+  for (int j = 0; j < n; ++j) {
+    for (decltype(graph)::InnerIterator it(graph, j); it; ++it)
+      if (it.row() != j) adjacent.push_back(it.row());
+    start[at(j) + 1] = static_cast<idx_t>(adjacent.size());
   }
-  for (int j = 0; j < n; ++j) ap_[static_cast<size_t>(j) + 1] += ap_[static_cast<size_t>(j)];
-  std::vector<int> next(ap_.begin(), ap_.end() - 1);
-  ai_.resize(nnz);
-  slot_.resize(nnz);
-  for (size_t e = 0; e < nnz; ++e) {
-    const int s = next[static_cast<size_t>(col[e])]++;
-    ai_[static_cast<size_t>(s)] = row[e];
-    slot_[e] = s;
-  }
-  ax_.assign(nnz, 0.0);
+  idx_t vertices = n, options[METIS_NOPTIONS];
+  METIS_SetDefaultOptions(options);
+  std::vector<idx_t> permutation(at(n)), inverse(at(n));
+  if (METIS_NodeND(&vertices, start.data(), adjacent.data(), nullptr, options, permutation.data(),
+                   inverse.data()) != METIS_OK)
+    return best;
+  std::vector<int> nested(permutation.begin(), permutation.end());  // position -> index
+  if (operations(n, rows, cols, nested) < amd_operations) best.swap(nested);
+  return best;
+}
 
-  // Elimination tree and the nonzeros of each column of L.
-  parent_.assign(static_cast<size_t>(n), -1);
-  lnz_.assign(static_cast<size_t>(n), 0);
-  flag_.assign(static_cast<size_t>(n), -1);
+// Relaxed amalgamation (CHOLMOD's rule): merge a front into its parent while the merged front
+// stays small or its explicit zeros few; fewer, larger fronts run faster on dense kernels.
+bool worth_merging(int columns, double zero_fraction) {
+  return columns <= 4 || (columns <= 16 && zero_fraction < 0.8) ||
+         (columns <= 48 && zero_fraction < 0.1) || zero_fraction < 0.05;
+}
+
+}  // namespace
+
+void SparseLdlt::analyse(int n, const std::vector<int>& rows, const std::vector<int>& cols) {
+  if (n < 0 || rows.size() != cols.size())
+    throw std::invalid_argument("SparseLdlt::analyse: a negative size or rows and cols differ");
+  for (Index e = 0; e < rows.size(); ++e)
+    if (rows[e] < 0 || rows[e] >= n || cols[e] < 0 || cols[e] >= n)
+      throw std::invalid_argument("SparseLdlt::analyse: entry " + std::to_string(e) +
+                                  " outside the matrix");
+  n_ = n;
+  rows_ = rows;
+  cols_ = cols;
+  values_.assign(rows.size(), 0.0);
+  ordered_ = false;
+  first_.clear();
+  lx_.clear();
+  x_.assign(at(n), 0.0);
+  r_.assign(at(n), 0.0);
+  rhs_.assign(at(n), 0.0);
+  original_.assign(at(n), 0.0);
+  residual_.assign(at(n), 0.0);
+}
+
+void SparseLdlt::order(const double* values) {
+  const int n = n_;
+  const Index nnz = rows_.size();
+  ordered_ = true;
+  order_.clear();
+  first_.assign(1, 0);
+  if (n == 0) return;
+  // The rows of (nearly) zero diagonal: a KKT matrix's constraint rows.
+  std::vector<double> row_max(at(n), 0.0), diagonal(at(n), 0.0);
+  for (Index e = 0; e < nnz; ++e) {
+    const double a = std::abs(values[e]);
+    row_max[at(rows_[e])] = std::max(row_max[at(rows_[e])], a);
+    row_max[at(cols_[e])] = std::max(row_max[at(cols_[e])], a);
+    if (rows_[e] == cols_[e]) diagonal[at(rows_[e])] += values[e];
+  }
+  std::vector<char> zero(at(n));
+  for (int i = 0; i < n; ++i)
+    zero[at(i)] = !(std::abs(diagonal[at(i)]) > pivot_tolerance * std::max(1.0, row_max[at(i)]));
+
+  std::vector<int> sequence = fill_reducing_order(n, rows_, cols_);
+  // Each zero-diagonal row needs a neighbour of nonzero diagonal of its own eliminated before it
+  // or with it, or it is a zero pivot (two rows sharing one neighbour are a singular pair once it
+  // is eliminated). In the ordering's order, each takes the first of its neighbours not yet
+  // taken; where that comes after the row, the row moves to just after it, and the two go to
+  // one front, where they make a 2x2 pivot. The fill stays as it was (eliminating the row first
+  // had joined its neighbours already), where ordering matched pairs as one node doubles it.
+  std::vector<int> position(at(n));
+  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
+  std::vector<int> nstart(at(n) + 1, 0), neighbours;  // of the zero rows: the others' positions
+  for (Index e = 0; e < nnz; ++e) {
+    const int r = rows_[e], c = cols_[e];
+    if (values[e] == 0.0) continue;  // a structural entry of zero value joins nothing
+    if (zero[at(r)] && !zero[at(c)]) ++nstart[at(r) + 1];
+    if (zero[at(c)] && !zero[at(r)]) ++nstart[at(c) + 1];
+  }
+  for (int i = 0; i < n; ++i) nstart[at(i) + 1] += nstart[at(i)];
+  neighbours.resize(at(nstart.back()));
+  {
+    std::vector<int> next_in(nstart.begin(), nstart.end() - 1);
+    for (Index e = 0; e < nnz; ++e) {
+      const int r = rows_[e], c = cols_[e];
+      if (values[e] == 0.0) continue;
+      if (zero[at(r)] && !zero[at(c)]) neighbours[at(next_in[at(r)]++)] = position[at(c)];
+      if (zero[at(c)] && !zero[at(r)]) neighbours[at(next_in[at(c)]++)] = position[at(r)];
+    }
+  }
+  std::vector<int> guest(at(n), -1);    ///< by position: the zero row that moves after it
+  std::vector<char> taken(at(n), 0);    ///< by position
+  std::vector<char> follows(at(n), 0);  ///< by original index: merged with the row before it
   for (int k = 0; k < n; ++k) {
-    flag_[static_cast<size_t>(k)] = k;
-    for (int p = ap_[static_cast<size_t>(k)]; p < ap_[static_cast<size_t>(k) + 1]; ++p)
-      for (int i = ai_[static_cast<size_t>(p)]; i < k && flag_[static_cast<size_t>(i)] != k;
-           i = parent_[static_cast<size_t>(i)]) {
-        if (parent_[static_cast<size_t>(i)] == -1) parent_[static_cast<size_t>(i)] = k;
-        ++lnz_[static_cast<size_t>(i)];
-        flag_[static_cast<size_t>(i)] = k;
-      }
+    const int i = sequence[at(k)];
+    if (!zero[at(i)]) continue;
+    const auto begin = neighbours.begin() + nstart[at(i)],
+               end = neighbours.begin() + nstart[at(i) + 1];
+    std::sort(begin, end);
+    const auto free = std::find_if(begin, end, [&](int p) { return !taken[at(p)]; });
+    if (free == end) continue;
+    taken[at(*free)] = 1;
+    if (*free > k) {
+      guest[at(*free)] = i;
+      follows[at(i)] = 1;
+    }
   }
-  lp_.assign(static_cast<size_t>(n) + 1, 0);
-  for (int k = 0; k < n; ++k)
-    lp_[static_cast<size_t>(k) + 1] = lp_[static_cast<size_t>(k)] + lnz_[static_cast<size_t>(k)];
-  li_.assign(static_cast<size_t>(lp_.back()), 0);
-  lx_.assign(static_cast<size_t>(lp_.back()), 0.0);
-  d_.assign(static_cast<size_t>(n), 0.0);
-  pattern_.assign(static_cast<size_t>(n), 0);
-  y_.assign(static_cast<size_t>(n), 0.0);
-  row_max_.assign(static_cast<size_t>(n), 0.0);
-  x_.assign(static_cast<size_t>(n), 0.0);
-  r_.assign(static_cast<size_t>(n), 0.0);
-  rhs_.assign(static_cast<size_t>(n), 0.0);
+  std::vector<int> moved;
+  moved.reserve(at(n));
+  for (int k = 0; k < n; ++k) {
+    const int i = sequence[at(k)];
+    if (follows[at(i)]) continue;
+    moved.push_back(i);
+    if (guest[at(k)] != -1) moved.push_back(guest[at(k)]);
+  }
+  sequence.swap(moved);
+
+  // Postorder the elimination tree (children in ascending order, so that a row and the one it
+  // follows, a child and its parent at consecutive positions, stay consecutive), then the tree
+  // again in that order.
+  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
+  std::vector<int> lstart, lindex, parent, below;
+  lower_by_columns(n, rows_, cols_, position, lstart, lindex);
+  elimination_tree(n, lstart, lindex, parent, below);
+  std::vector<int> head(at(n), -1), next(at(n), -1), post;
+  post.reserve(at(n));
+  for (int j = n - 1; j >= 0; --j)
+    if (parent[at(j)] != -1) {
+      next[at(j)] = head[at(parent[at(j)])];
+      head[at(parent[at(j)])] = j;
+    }
+  std::vector<int> dfs;
+  for (int root = 0; root < n; ++root) {
+    if (parent[at(root)] != -1) continue;
+    dfs.push_back(root);
+    while (!dfs.empty()) {
+      const int j = dfs.back();
+      if (head[at(j)] == -1) {
+        post.push_back(j);
+        dfs.pop_back();
+      } else {
+        const int child = head[at(j)];
+        head[at(j)] = next[at(child)];
+        dfs.push_back(child);
+      }
+    }
+  }
+  order_.resize(at(n));
+  for (int k = 0; k < n; ++k) order_[at(k)] = sequence[at(post[at(k)])];
+  for (int k = 0; k < n; ++k) position[at(order_[at(k)])] = k;
+  lower_by_columns(n, rows_, cols_, position, lstart, lindex);
+  elimination_tree(n, lstart, lindex, parent, below);
+
+  // Fronts: fundamental supernodes (a column whose parent is the next and has its structure),
+  // each moved row kept with the one it follows, then relaxed amalgamation along the chains.
+  std::vector<int> fundamental{0};
+  for (int k = 1; k < n; ++k)
+    if (!(parent[at(k) - 1] == k &&
+          (below[at(k) - 1] == below[at(k)] + 1 || follows[at(order_[at(k)])])))
+      fundamental.push_back(k);
+  fundamental.push_back(n);
+  long true_entries = 0;
+  for (Index f = 0; f + 1 < fundamental.size(); ++f) {
+    const int begin = first_.back(), end = fundamental[f + 1];
+    for (int k = fundamental[f]; k < end; ++k) true_entries += below[at(k)];
+    const bool last = f + 2 == fundamental.size();
+    if (!last && parent[at(end) - 1] == end) {
+      const int next_end = fundamental[f + 2];
+      long merged_true = true_entries;
+      for (int k = end; k < next_end; ++k) merged_true += below[at(k)];
+      const long columns = next_end - begin, rows_below = below[at(next_end) - 1];
+      const long stored = columns * (columns - 1) / 2 + columns * rows_below;
+      const double zeros = 1.0 - static_cast<double>(merged_true) / static_cast<double>(stored);
+      if (worth_merging(static_cast<int>(columns), zeros)) continue;
+    }
+    first_.push_back(end);
+    true_entries = 0;
+  }
+  const int fronts = static_cast<int>(first_.size()) - 1;
+
+  // Each front's rows below its columns: those of A's columns and of its children's fronts.
+  std::vector<int> front_of(at(n)), front_parent(at(std::max(fronts, 0)), -1);
+  for (int s = 0; s < fronts; ++s)
+    for (int k = first_[at(s)]; k < first_[at(s) + 1]; ++k) front_of[at(k)] = s;
+  children_.assign(at(std::max(fronts, 0)), 0);
+  std::vector<int> child_head(at(std::max(fronts, 0)), -1), child_next(at(std::max(fronts, 0)));
+  for (int s = fronts - 1; s >= 0; --s) {
+    const int p = parent[at(first_[at(s) + 1]) - 1];
+    if (p == -1) continue;
+    front_parent[at(s)] = front_of[at(p)];
+    ++children_[at(front_parent[at(s)])];
+    child_next[at(s)] = child_head[at(front_parent[at(s)])];
+    child_head[at(front_parent[at(s)])] = s;
+  }
+  row_start_.assign(at(fronts) + 1, 0);
+  below_rows_.clear();
+  std::vector<int> mark(at(n), -1);
+  for (int s = 0; s < fronts; ++s) {
+    const int end = first_[at(s) + 1];
+    const auto begin = below_rows_.size();
+    const auto add = [&](int i) {
+      if (i >= end && mark[at(i)] != s) {
+        mark[at(i)] = s;
+        below_rows_.push_back(i);
+      }
+    };
+    for (int k = first_[at(s)]; k < end; ++k)
+      for (int p = lstart[at(k)]; p < lstart[at(k) + 1]; ++p) add(lindex[at(p)]);
+    for (int c = child_head[at(s)]; c != -1; c = child_next[at(c)])
+      for (int p = row_start_[at(c)]; p < row_start_[at(c) + 1]; ++p) add(below_rows_[at(p)]);
+    std::sort(below_rows_.begin() + static_cast<long>(begin), below_rows_.end());
+    row_start_[at(s) + 1] = static_cast<int>(below_rows_.size());
+  }
+
+  // Where every entry of A, and every row of a child's Schur complement, goes in its front.
+  panel_.assign(at(fronts) + 1, 0);
+  below_ = 0;
+  int widest = 0, tallest = 0;
+  for (int s = 0; s < fronts; ++s) {
+    const long columns = first_[at(s) + 1] - first_[at(s)],
+               rows = row_start_[at(s) + 1] - row_start_[at(s)];
+    panel_[at(s) + 1] = panel_[at(s)] + (columns + rows) * columns;
+    below_ += columns * (columns - 1) / 2 + columns * rows;
+    widest = std::max(widest, static_cast<int>(columns));
+    tallest = std::max(tallest, static_cast<int>(rows));
+  }
+  relative_.assign(below_rows_.size(), 0);
+  target_.assign(nnz, 0);
+  // The entries by the front of their column (the lesser position).
+  std::vector<int> bucket_start(at(fronts) + 1, 0), bucket(nnz);
+  for (Index e = 0; e < nnz; ++e)
+    ++bucket_start[at(front_of[at(std::min(position[at(rows_[e])], position[at(cols_[e])]))]) + 1];
+  for (int s = 0; s < fronts; ++s) bucket_start[at(s) + 1] += bucket_start[at(s)];
+  {
+    std::vector<int> next_in(bucket_start.begin(), bucket_start.end() - 1);
+    for (Index e = 0; e < nnz; ++e)
+      bucket[at(
+          next_in[at(front_of[at(std::min(position[at(rows_[e])], position[at(cols_[e])]))])]++)] =
+          static_cast<int>(e);
+  }
+  std::vector<int> local(at(n), -1);
+  for (int s = 0; s < fronts; ++s) {
+    const int begin = first_[at(s)], columns = first_[at(s) + 1] - begin;
+    for (int k = begin; k < begin + columns; ++k) local[at(k)] = k - begin;
+    for (int p = row_start_[at(s)]; p < row_start_[at(s) + 1]; ++p)
+      local[at(below_rows_[at(p)])] = columns + p - row_start_[at(s)];
+    for (int c = child_head[at(s)]; c != -1; c = child_next[at(c)])
+      for (int p = row_start_[at(c)]; p < row_start_[at(c) + 1]; ++p)
+        relative_[at(p)] = local[at(below_rows_[at(p)])];
+    const long height = columns + row_start_[at(s) + 1] - row_start_[at(s)];
+    for (int q = bucket_start[at(s)]; q < bucket_start[at(s) + 1]; ++q) {
+      const auto e = at(bucket[at(q)]);
+      const int a = position[at(rows_[e])], b = position[at(cols_[e])];
+      const int j = std::min(a, b), i = std::max(a, b);
+      target_[e] = panel_[at(s)] + (j - begin) * height + local[at(i)];
+    }
+  }
+  // The Schur complements' stack at its deepest.
+  long top = 0, deepest = 0;
+  std::vector<long> blocks;
+  for (int s = 0; s < fronts; ++s) {
+    const long rows = row_start_[at(s) + 1] - row_start_[at(s)];
+    deepest = std::max(deepest, top + rows * rows);
+    for (int c = 0; c < children_[at(s)]; ++c) {
+      top -= blocks.back();
+      blocks.pop_back();
+    }
+    if (rows > 0) {
+      blocks.push_back(rows * rows);
+      top += rows * rows;
+    }
+  }
+  stack_.assign(static_cast<Index>(deepest), 0.0);
+  stack_fronts_.assign(at(fronts), 0);
+  lx_.assign(static_cast<Index>(panel_.back()), 0.0);
+  d_.assign(at(n), 0.0);
+  e_.assign(at(n), 0.0);
+  pivot_.assign(at(n), 0);
+  tolerance_.assign(at(n), 0.0);
+  work_.assign(at(widest) * at(std::max(tallest, 2)), 0.0);
+  gather_.assign(at(widest + tallest), 0.0);
 }
 
 Inertia SparseLdlt::factor(const double* values) {
+  if (!ordered_) order(values);
   Inertia inertia;
-  const size_t nnz = slot_.size();
-  for (size_t e = 0; e < nnz; ++e) ax_[static_cast<size_t>(slot_[e])] = values[e];
-  // The largest entry of each row (of the whole symmetric matrix): the pivots' scale.
-  std::fill(row_max_.begin(), row_max_.end(), 0.0);
-  for (int j = 0; j < n_; ++j)
-    for (int p = ap_[static_cast<size_t>(j)]; p < ap_[static_cast<size_t>(j) + 1]; ++p) {
-      const double a = std::abs(ax_[static_cast<size_t>(p)]);
-      double& r = row_max_[static_cast<size_t>(ai_[static_cast<size_t>(p)])];
-      r = std::max(r, a);
-      row_max_[static_cast<size_t>(j)] = std::max(row_max_[static_cast<size_t>(j)], a);
+  const Index nnz = rows_.size();
+  std::copy(values, values + nnz, values_.begin());
+  std::fill(lx_.begin(), lx_.end(), 0.0);
+  for (Index e = 0; e < nnz; ++e) lx_[static_cast<Index>(target_[e])] += values[e];
+  // The pivots' scale: each row's largest entry.
+  std::fill(tolerance_.begin(), tolerance_.end(), 0.0);
+  for (Index e = 0; e < nnz; ++e) {
+    const double a = std::abs(values[e]);
+    tolerance_[at(rows_[e])] = std::max(tolerance_[at(rows_[e])], a);
+    tolerance_[at(cols_[e])] = std::max(tolerance_[at(cols_[e])], a);
+  }
+  for (double& t : tolerance_) t = pivot_tolerance * std::max(1.0, t);
+  long top = 0;
+  int waiting = 0;
+  const int fronts = static_cast<int>(first_.size()) - 1;
+  for (int s = 0; s < fronts; ++s) {
+    const int begin = first_[at(s)], columns = first_[at(s) + 1] - begin;
+    const int rows = row_start_[at(s) + 1] - row_start_[at(s)];
+    const Index height = at(columns + rows);
+    const long block = static_cast<long>(rows) * rows;
+    double* panel = lx_.data() + panel_[at(s)];
+    // The children's Schur complements are the top of the stack (the fronts are in postorder);
+    // this front's goes above them while they are added, then down in their place.
+    const int first_child = waiting - children_[at(s)];
+    long base = top;
+    for (int w = first_child; w < waiting; ++w) {
+      const int c = stack_fronts_[at(w)], m = row_start_[at(c) + 1] - row_start_[at(c)];
+      base -= static_cast<long>(m) * m;
     }
-  for (int k = 0; k < n_; ++k) {
-    const auto K = static_cast<size_t>(k);
-    // Row k of L: solve L(0:k-1, 0:k-1) D y = A(0:k-1, k) on the pattern the tree gives.
-    y_[K] = 0.0;
-    int top = n_;
-    flag_[K] = k;
-    lnz_[K] = 0;
-    for (int p = ap_[K]; p < ap_[K + 1]; ++p) {
-      int i = ai_[static_cast<size_t>(p)];
-      y_[static_cast<size_t>(i)] += ax_[static_cast<size_t>(p)];
-      int len = 0;
-      for (; flag_[static_cast<size_t>(i)] != k; i = parent_[static_cast<size_t>(i)]) {
-        pattern_[static_cast<size_t>(len++)] = i;
-        flag_[static_cast<size_t>(i)] = k;
+    double* update = stack_.data() + top;
+    std::fill(update, update + block, 0.0);
+    const double* child = stack_.data() + base;
+    for (int w = first_child; w < waiting; ++w) {
+      const int c = stack_fronts_[at(w)], start = row_start_[at(c)];
+      const int m = row_start_[at(c) + 1] - start;
+      for (int j = 0; j < m; ++j) {
+        const int rj = relative_[at(start + j)];
+        for (int i = j; i < m; ++i) {
+          const int ri = relative_[at(start + i)];
+          const double v = child[at(j) * at(m) + at(i)];
+          if (rj < columns)
+            panel[at(rj) * height + at(ri)] += v;
+          else
+            update[at(rj - columns) * at(rows) + at(ri - columns)] += v;
+        }
       }
-      while (len > 0) pattern_[static_cast<size_t>(--top)] = pattern_[static_cast<size_t>(--len)];
+      child += static_cast<long>(m) * m;
     }
-    double d = y_[K];
-    y_[K] = 0.0;
-    for (; top < n_; ++top) {
-      const auto i = static_cast<size_t>(pattern_[static_cast<size_t>(top)]);
-      const double yi = y_[i];
-      y_[i] = 0.0;
-      const int end = lp_[i] + lnz_[i];
-      for (int p = lp_[i]; p < end; ++p)
-        y_[static_cast<size_t>(li_[static_cast<size_t>(p)])] -= lx_[static_cast<size_t>(p)] * yi;
-      const double l = yi / d_[i];
-      d -= l * yi;
-      li_[static_cast<size_t>(end)] = k;
-      lx_[static_cast<size_t>(end)] = l;
-      ++lnz_[i];
+    waiting = first_child;
+    if (base != top) std::copy(update, update + block, stack_.data() + base);
+    update = stack_.data() + base;
+    top = base;
+    for (int k = 0; k < columns; ++k) pivot_[at(begin + k)] = k;
+    factor_front(s, inertia);
+    if (rows > 0) {
+      // U -= L21 D L21^T, with W = L21 D left in work_ by factor_front.
+      const auto stride = Eigen::OuterStride<>(static_cast<long>(height));
+      Panel l21(panel + columns, rows, columns, stride);
+      Panel w(work_.data(), rows, columns, Eigen::OuterStride<>(rows));
+      Panel u(update, rows, rows, Eigen::OuterStride<>(rows));
+      if (static_cast<long>(rows) * rows * columns > kBlocked) {
+        u.triangularView<Eigen::Lower>() -= l21 * w.transpose();
+      } else {  // below the size where the blocked kernel's set-up pays
+        for (int j = 0; j < rows; ++j)
+          for (int c = 0; c < columns; ++c) {
+            const double x = w(j, c);
+            for (int i = j; i < rows; ++i) u(i, j) -= l21(i, c) * x;
+          }
+      }
+      stack_fronts_[at(waiting++)] = s;
+      top += block;
     }
-    const double tolerance = pivot_tolerance * std::max(1.0, row_max_[K]);
-    if (!(std::abs(d) > tolerance)) {
-      d = d > 0.0 ? tolerance : -tolerance;
-      ++inertia.perturbed;
-    }
-    d_[K] = d;
-    ++(d > 0.0 ? inertia.positive : inertia.negative);
   }
   perturbed_ = inertia.perturbed;
   return inertia;
 }
 
-void SparseLdlt::solve_permuted(std::vector<double>& x) const {
-  for (int j = 0; j < n_; ++j) {
-    const double xj = x[static_cast<size_t>(j)];
-    for (int p = lp_[static_cast<size_t>(j)]; p < lp_[static_cast<size_t>(j) + 1]; ++p)
-      x[static_cast<size_t>(li_[static_cast<size_t>(p)])] -= lx_[static_cast<size_t>(p)] * xj;
+void SparseLdlt::factor_front(int s, Inertia& inertia) {
+  const int begin = first_[at(s)], columns = first_[at(s) + 1] - begin;
+  const int rows = row_start_[at(s) + 1] - row_start_[at(s)];
+  const Index height = at(columns + rows);
+  double* panel = lx_.data() + panel_[at(s)];
+  const auto a = [&](int i, int j) -> double& { return panel[at(j) * height + at(i)]; };
+  const auto tolerance = [&](int k) {
+    return tolerance_[at(order_[at(begin + pivot_[at(begin + k)])])];
+  };
+  // Symmetric interchange of p < q in the lower triangle (the factorized columns' rows too,
+  // and the rows below the front's columns).
+  const auto swap = [&](int p, int q) {
+    for (int j = 0; j < p; ++j) std::swap(a(p, j), a(q, j));
+    std::swap(a(p, p), a(q, q));
+    for (int i = p + 1; i < q; ++i) std::swap(a(i, p), a(q, i));
+    for (int i = q + 1; i < static_cast<int>(height); ++i) std::swap(a(i, p), a(i, q));
+    std::swap(pivot_[at(begin + p)], pivot_[at(begin + q)]);
+  };
+  const double alpha = (1.0 + std::sqrt(17.0)) / 8.0;
+  int k = 0;
+  while (k < columns) {
+    const double akk = std::abs(a(k, k));
+    int r = -1;
+    double lambda = 0.0;
+    for (int i = k + 1; i < columns; ++i)
+      if (std::abs(a(i, k)) > lambda) {
+        lambda = std::abs(a(i, k));
+        r = i;
+      }
+    bool two = false;
+    if (lambda > tolerance(k) && akk < alpha * lambda) {
+      double sigma = 0.0;
+      for (int j = k; j < r; ++j) sigma = std::max(sigma, std::abs(a(r, j)));
+      for (int i = r + 1; i < columns; ++i) sigma = std::max(sigma, std::abs(a(i, r)));
+      if (akk * sigma >= alpha * lambda * lambda) {
+        // 1x1 on k
+      } else if (std::abs(a(r, r)) >= alpha * sigma) {
+        swap(k, r);
+      } else {
+        if (r != k + 1) swap(k + 1, r);
+        two = true;
+      }
+    }
+    if (!two) {
+      double d = a(k, k);
+      const double t = tolerance(k);
+      if (!(std::abs(d) > t)) {
+        d = d > 0.0 ? t : -t;
+        ++inertia.perturbed;
+      }
+      a(k, k) = d;
+      for (int j = k + 1; j < columns; ++j) {
+        const double f = a(j, k) / d;
+        for (int i = j; i < columns; ++i) a(i, j) -= f * a(i, k);
+      }
+      for (int i = k + 1; i < columns; ++i) a(i, k) /= d;
+      d_[at(begin + k)] = d;
+      e_[at(begin + k)] = 0.0;
+      ++(d > 0.0 ? inertia.positive : inertia.negative);
+      k += 1;
+    } else {
+      const double p = a(k, k), b = a(k + 1, k), c = a(k + 1, k + 1), det = p * c - b * b;
+      for (int j = k + 2; j < columns; ++j) {
+        const double x = a(j, k), y = a(j, k + 1);
+        const double f = (c * x - b * y) / det, g = (p * y - b * x) / det;
+        for (int i = j; i < columns; ++i) a(i, j) -= f * a(i, k) + g * a(i, k + 1);
+      }
+      for (int i = k + 2; i < columns; ++i) {
+        const double x = a(i, k), y = a(i, k + 1);
+        a(i, k) = (c * x - b * y) / det;
+        a(i, k + 1) = (p * y - b * x) / det;
+      }
+      a(k + 1, k) = 0.0;
+      d_[at(begin + k)] = p;
+      d_[at(begin + k + 1)] = c;
+      e_[at(begin + k)] = b;
+      e_[at(begin + k + 1)] = 0.0;
+      if (det < 0.0) {
+        ++inertia.positive;
+        ++inertia.negative;
+      } else {
+        inertia.positive += p > 0.0 ? 2 : 0;
+        inertia.negative += p > 0.0 ? 0 : 2;
+      }
+      k += 2;
+    }
   }
-  for (int j = 0; j < n_; ++j) x[static_cast<size_t>(j)] /= d_[static_cast<size_t>(j)];
-  for (int j = n_ - 1; j >= 0; --j) {
-    double xj = x[static_cast<size_t>(j)];
-    for (int p = lp_[static_cast<size_t>(j)]; p < lp_[static_cast<size_t>(j) + 1]; ++p)
-      xj -= lx_[static_cast<size_t>(p)] * x[static_cast<size_t>(li_[static_cast<size_t>(p)])];
-    x[static_cast<size_t>(j)] = xj;
+  if (rows == 0) return;
+  // The rows below: W = F21 L11^-T (this front's part of the Schur complement needs it), then
+  // L21 = W D^-1.
+  Panel l11(panel, columns, columns, Eigen::OuterStride<>(static_cast<long>(height)));
+  Panel l21(panel + columns, rows, columns, Eigen::OuterStride<>(static_cast<long>(height)));
+  if (static_cast<long>(rows) * columns * columns > kBlocked) {
+    l11.transpose().triangularView<Eigen::UnitUpper>().solveInPlace<Eigen::OnTheRight>(l21);
+  } else {
+    for (int j = 0; j < columns; ++j)
+      for (int c = j + 1; c < columns; ++c) {
+        const double x = l11(c, j);
+        if (x != 0.0)
+          for (int i = 0; i < rows; ++i) l21(i, c) -= l21(i, j) * x;
+      }
+  }
+  Panel w(work_.data(), rows, columns, Eigen::OuterStride<>(rows));
+  w = l21;
+  for (int j = 0; j < columns; ++j) {
+    const double e = e_[at(begin + j)];
+    if (e == 0.0) {
+      l21.col(j) /= d_[at(begin + j)];
+      continue;
+    }
+    const double p = d_[at(begin + j)], c = d_[at(begin + j + 1)], det = p * c - e * e;
+    for (int i = 0; i < rows; ++i) {
+      const double x = w(i, j), y = w(i, j + 1);
+      l21(i, j) = (c * x - e * y) / det;
+      l21(i, j + 1) = (p * y - e * x) / det;
+    }
+    ++j;
+  }
+}
+
+void SparseLdlt::solve_ordered(std::vector<double>& x) const {
+  const int fronts = static_cast<int>(first_.size()) - 1;
+  double* g = gather_.data();
+  for (int s = 0; s < fronts; ++s) {
+    const int begin = first_[at(s)], columns = first_[at(s) + 1] - begin;
+    const int start = row_start_[at(s)], rows = row_start_[at(s) + 1] - start;
+    const long height = columns + rows;
+    const double* panel = lx_.data() + panel_[at(s)];
+    for (int i = 0; i < columns; ++i) g[i] = x[at(begin + pivot_[at(begin + i)])];
+    for (int j = 0; j < columns; ++j)
+      for (int i = j + 1; i < columns; ++i)
+        g[i] -= panel[at(j) * at(static_cast<int>(height)) + at(i)] * g[j];
+    if (rows > 0) {
+      Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> l21(panel + columns, rows, columns,
+                                                                     Eigen::OuterStride<>(height));
+      Eigen::Map<Eigen::VectorXd> t(g + columns, rows);
+      t.noalias() = l21 * Eigen::Map<const Eigen::VectorXd>(g, columns);
+      for (int i = 0; i < rows; ++i) x[at(below_rows_[at(start + i)])] -= t[i];
+    }
+    for (int j = 0; j < columns; ++j) {
+      const double e = e_[at(begin + j)];
+      if (e == 0.0) {
+        g[j] /= d_[at(begin + j)];
+        continue;
+      }
+      const double p = d_[at(begin + j)], c = d_[at(begin + j + 1)], det = p * c - e * e;
+      const double u = g[j], v = g[j + 1];
+      g[j] = (c * u - e * v) / det;
+      g[j + 1] = (p * v - e * u) / det;
+      ++j;
+    }
+    for (int i = 0; i < columns; ++i) x[at(begin + pivot_[at(begin + i)])] = g[i];
+  }
+  for (int s = fronts - 1; s >= 0; --s) {
+    const int begin = first_[at(s)], columns = first_[at(s) + 1] - begin;
+    const int start = row_start_[at(s)], rows = row_start_[at(s) + 1] - start;
+    const long height = columns + rows;
+    const double* panel = lx_.data() + panel_[at(s)];
+    for (int i = 0; i < columns; ++i) g[i] = x[at(begin + pivot_[at(begin + i)])];
+    if (rows > 0) {
+      Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> l21(panel + columns, rows, columns,
+                                                                     Eigen::OuterStride<>(height));
+      Eigen::Map<Eigen::VectorXd> t(g + columns, rows);
+      for (int i = 0; i < rows; ++i) t[i] = x[at(below_rows_[at(start + i)])];
+      Eigen::Map<Eigen::VectorXd>(g, columns).noalias() -= l21.transpose() * t;
+    }
+    for (int j = columns - 1; j >= 0; --j)
+      for (int i = j + 1; i < columns; ++i)
+        g[j] -= panel[at(j) * at(static_cast<int>(height)) + at(i)] * g[i];
+    for (int i = 0; i < columns; ++i) x[at(begin + pivot_[at(begin + i)])] = g[i];
   }
 }
 
 void SparseLdlt::solve(double* b) const {
-  for (int k = 0; k < n_; ++k) rhs_[static_cast<size_t>(k)] = b[order_[static_cast<size_t>(k)]];
+  if (!ordered_) throw std::logic_error("SparseLdlt::solve before factor");
+  for (int k = 0; k < n_; ++k) rhs_[at(k)] = b[order_[at(k)]];
   x_ = rhs_;
-  solve_permuted(x_);
+  solve_ordered(x_);
   // After static pivoting the factors are of a nearby matrix: refine on the matrix itself.
   for (int step = 0; perturbed_ > 0 && step < refinement_steps; ++step) {
-    r_ = rhs_;
-    for (int j = 0; j < n_; ++j)
-      for (int p = ap_[static_cast<size_t>(j)]; p < ap_[static_cast<size_t>(j) + 1]; ++p) {
-        const auto i = static_cast<size_t>(ai_[static_cast<size_t>(p)]);
-        const double a = ax_[static_cast<size_t>(p)];
-        r_[i] -= a * x_[static_cast<size_t>(j)];
-        if (i != static_cast<size_t>(j)) r_[static_cast<size_t>(j)] -= a * x_[i];
-      }
-    solve_permuted(r_);
-    for (int k = 0; k < n_; ++k) x_[static_cast<size_t>(k)] += r_[static_cast<size_t>(k)];
+    for (int k = 0; k < n_; ++k) original_[at(order_[at(k)])] = x_[at(k)];
+    std::copy(b, b + n_, residual_.begin());
+    for (Index e = 0; e < rows_.size(); ++e) {
+      const auto i = at(rows_[e]), j = at(cols_[e]);
+      residual_[i] -= values_[e] * original_[j];
+      if (i != j) residual_[j] -= values_[e] * original_[i];
+    }
+    for (int k = 0; k < n_; ++k) r_[at(k)] = residual_[at(order_[at(k)])];
+    solve_ordered(r_);
+    for (int k = 0; k < n_; ++k) x_[at(k)] += r_[at(k)];
   }
-  for (int k = 0; k < n_; ++k) b[order_[static_cast<size_t>(k)]] = x_[static_cast<size_t>(k)];
+  for (int k = 0; k < n_; ++k) b[order_[at(k)]] = x_[at(k)];
 }
 
 }  // namespace tandem::kkt

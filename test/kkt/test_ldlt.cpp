@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "allocation_probe.hpp"
 #include "tandem/kkt/ldlt.hpp"
 
 namespace tandem::kkt {
@@ -112,6 +113,90 @@ TEST_P(Kkts, SolvesAndCountsTheInertia) {
 INSTANTIATE_TEST_SUITE_P(Regularizations, Kkts,
                          ::testing::Values(std::make_tuple(2.0, 1e-8), std::make_tuple(2.0, 0.0),
                                            std::make_tuple(0.0, 0.0)));
+
+// Large enough that the ordering is nested dissection and the fronts go to the blocked kernels
+// (random couplings fill in: ~10^7 operations).
+TEST(SparseLdlt, LargeFrontsSolveAndCountTheInertia) {
+  const int n = 500, m = 250;
+  const Kkt kkt = random_kkt(n, m, 0.5, 0.0, 7);
+  const Eigen::VectorXd eig =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(kkt.dense).eigenvalues();
+  ASSERT_GT(eig.cwiseAbs().minCoeff(), 1e-8);
+  SparseLdlt ldlt;
+  ldlt.analyse(n + m, kkt.rows, kkt.cols);
+  const Inertia inertia = ldlt.factor(kkt.values.data());
+  EXPECT_EQ(inertia.negative, (eig.array() < 0).count());
+  EXPECT_EQ(inertia.positive, (eig.array() > 0).count());
+  EXPECT_GT(ldlt.factor_nonzeros(), 10 * static_cast<long>(kkt.rows.size()));  // it did fill in
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n + m, -1.0, 2.0), x = b;
+  // Ipopt's every iteration after the first: refactorize and solve, allocating nothing.
+  const long allocations = testing::allocation_count();
+  ldlt.factor(kkt.values.data());
+  ldlt.solve(x.data());
+  EXPECT_EQ(testing::allocation_count(), allocations);
+  const double cond = eig.cwiseAbs().maxCoeff() / eig.cwiseAbs().minCoeff();
+  EXPECT_LT((b - kkt.dense * x).norm() / b.norm(), 1e-13 * cond) << inertia.perturbed;
+}
+
+// A constraint row of zero diagonal whose variable has a tiny Hessian entry: on its own either
+// is a zero pivot; together they are a 2x2 pivot, and nothing is perturbed.
+TEST(SparseLdlt, PairsAZeroDiagonalRowWithItsVariable) {
+  // [1e-14 1; 1 0] coupled to a well-conditioned rest.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
+  A << 1e-14, 1.0, 0.3, 0.0,  //
+      1.0, 0.0, 0.0, 0.5,     //
+      0.3, 0.0, 2.0, 0.1,     //
+      0.0, 0.5, 0.1, -1.0;
+  std::vector<int> rows, cols;
+  std::vector<double> values;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i <= j; ++i)
+      if (i == j || A(i, j) != 0.0) {
+        rows.push_back(i);
+        cols.push_back(j);
+        values.push_back(A(i, j));
+      }
+  SparseLdlt ldlt;
+  ldlt.analyse(4, rows, cols);
+  const Inertia inertia = ldlt.factor(values.data());
+  const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A).eigenvalues();
+  EXPECT_EQ(inertia.perturbed, 0);
+  EXPECT_EQ(inertia.negative, (eig.array() < 0).count());
+  Eigen::VectorXd b(4), x(4);
+  b << 1.0, -2.0, 0.5, 3.0;
+  x = b;
+  ldlt.solve(x.data());
+  EXPECT_LT((A * x - b).norm(), 1e-12);
+}
+
+// Two equal constraint rows (a Jacobian of lower rank): a zero pivot that no pairing removes,
+// reported as perturbed (what tells Ipopt the matrix is singular).
+TEST(SparseLdlt, ReportsTheZeroPivotOfARankDeficientJacobian) {
+  Kkt kkt = random_kkt(20, 6, 2.0, 0.0, 3);
+  // Row 20 + 5 repeats row 20 + 4: the same couplings and values.
+  const int a = 24, b = 25;
+  std::vector<int> rows, cols;
+  std::vector<double> values;
+  for (size_t e = 0; e < kkt.rows.size(); ++e) {
+    const int r = kkt.rows[e], c = kkt.cols[e];
+    if (r == b || c == b) continue;
+    rows.push_back(r);
+    cols.push_back(c);
+    values.push_back(kkt.values[e]);
+    const int other = r == a ? c : c == a ? r : -1;
+    if (other != -1 && other != a) {
+      rows.push_back(b);
+      cols.push_back(other);
+      values.push_back(kkt.values[e]);
+    }
+  }
+  rows.push_back(b);
+  cols.push_back(b);
+  values.push_back(0.0);
+  SparseLdlt ldlt;
+  ldlt.analyse(26, rows, cols);
+  EXPECT_GT(ldlt.factor(values.data()).perturbed, 0);
+}
 
 TEST(SparseLdlt, RefusesEntriesOutsideTheMatrix) {
   SparseLdlt ldlt;

@@ -1,16 +1,24 @@
 #pragma once
-// A sparse LDL^T factorization of symmetric indefinite matrices with their inertia, for the
-// small KKT systems of Ipopt's interior point (a few thousand rows, ~10^4 nonzeros), where
-// MUMPS spends most of each iteration on its own overhead (robot A: ~2.5 ms of an iteration's
-// 3 ms for a matrix this factorization handles in a tenth of that).
+// A sparse LDL^T factorization of symmetric indefinite matrices with their inertia, for the KKT
+// systems of Ipopt's interior point (10^3-10^4 rows), where MUMPS spends most of each iteration
+// on its own overhead (robot A: ~2.5 ms of an iteration's 3 ms) and, on the two-robot problems,
+// a simplicial factorization on the filled-in fronts (300 000 nonzeros in L: ~30 ms).
 //
-// Simplicial and up-looking (the elimination tree, then one row of L at a time), ordered by
-// approximate minimum degree (Eigen's AMD), with static pivoting instead of 2x2 pivots: a pivot
-// smaller than `pivot_tolerance` times its row's largest entry is replaced by that size with its
-// sign (zero: negative, the sign of a constraint row of a KKT matrix). The factorization is then
-// that of a nearby matrix; solve() refines on the matrix itself and Ipopt's iterative refinement
-// on the whole system absorbs the rest, as with the static pivoting of Pardiso (IPARM(10)) and
-// MA57.
+// Supernodal and multifrontal: columns with the same structure below the diagonal are factorized
+// together as one dense front (triangular solve and a lower-triangular matrix product, Eigen's
+// blocked kernels), and each front passes its Schur complement to its parent's.
+//
+// Pivoting, as Pardiso's: 1x1 and 2x2 Bunch-Kaufman pivots within a front's own columns, and a
+// static perturbation where no pivot there is large enough (smaller than `pivot_tolerance` times
+// its row's largest entry: replaced by that size with its sign, zero taken as negative). So that
+// a constraint row of zero diagonal can pair with a variable in a 2x2 pivot instead of being
+// perturbed, the ordering matches each such row with its largest neighbour and orders the pair as
+// one node (approximate minimum degree, Eigen's AMD, on the pairs' graph) and the pair goes to one
+// front. Because the matching needs the values (which diagonals are zero), the ordering is chosen
+// at the first factor(), and kept for every later one.
+//
+// After perturbed pivots the factors are of a nearby matrix: solve() refines on the matrix itself,
+// and Ipopt's iterative refinement of the whole system absorbs the rest.
 #include <vector>
 
 namespace tandem::kkt {
@@ -24,7 +32,8 @@ class SparseLdlt {
  public:
   /// The pattern: entry e is A(rows[e], cols[e]) of an n x n symmetric matrix, each off-diagonal
   /// pair given once (either triangle). Every diagonal entry should be given (a missing one is
-  /// zero). Allocates; factor() and solve() do not.
+  /// zero). Allocates, as does the first factor() after it (the ordering and the fronts); later
+  /// factor() and solve() calls do not.
   void analyse(int n, const std::vector<int>& rows, const std::vector<int>& cols);
   /// Factorizes the values of the entries in the order analyse() was given them.
   Inertia factor(const double* values);
@@ -33,25 +42,43 @@ class SparseLdlt {
   void solve(double* b) const;
 
   int size() const { return n_; }
-  int factor_nonzeros() const { return static_cast<int>(li_.size()); }
+  /// Entries stored below the diagonal of L, the explicit zeros of merged fronts included
+  /// (0 before the first factor()).
+  long factor_nonzeros() const { return lx_.empty() ? 0 : static_cast<long>(below_); }
   double pivot_tolerance = 1e-10;
   int refinement_steps = 2;
 
  private:
+  void order(const double* values);
+  void factor_front(int s, Inertia& inertia);
+
   int n_ = 0;
-  std::vector<int> order_;    ///< order_[k]: the original index eliminated k-th
-  std::vector<int> ap_, ai_;  ///< the permuted upper triangle, by columns
-  std::vector<int> slot_;     ///< entry e -> its place in ai_ / ax_
-  std::vector<double> ax_;    ///< its values
-  std::vector<int> parent_;   ///< elimination tree
-  std::vector<int> lp_, li_;  ///< L by columns (strictly below the diagonal)
-  std::vector<double> lx_, d_;
+  // The matrix as given: its pattern from analyse(), its values from the last factor().
+  std::vector<int> rows_, cols_;
+  std::vector<double> values_;
+  bool ordered_ = false;
+
+  std::vector<int> order_;  ///< position k -> the original index eliminated k-th
+  // Front s holds the positions first_[s] .. first_[s+1]-1 and, below them, the positions
+  // below_rows_[row_start_[s] ..]; its columns of L are a dense (columns + rows below) x columns
+  // block of lx_ at panel_[s], column-major.
+  std::vector<int> first_, row_start_, below_rows_;
+  std::vector<long> panel_;
+  std::vector<int> children_;  ///< how many fronts pass their Schur complement to front s
+  std::vector<int> relative_;  ///< below_rows_[i] -> its row in the parent's front
+  std::vector<long> target_;   ///< entry e -> its place in lx_
+  long below_ = 0;
+  std::vector<double> lx_;
+  std::vector<double> d_, e_;      ///< D: diagonal, and e_[k] couples k and k+1 in a 2x2 block
+  std::vector<int> pivot_;         ///< position first + i -> the front's column of its i-th pivot
+  std::vector<double> tolerance_;  ///< by original index: the size a pivot must exceed
   // Scratch of factor() and solve().
-  std::vector<int> lnz_, flag_, pattern_;
-  std::vector<double> y_, row_max_;
-  int perturbed_ = 0;  ///< pivots perturbed by the last factor()
-  mutable std::vector<double> x_, r_, rhs_;
-  void solve_permuted(std::vector<double>& x) const;
+  std::vector<double> stack_;      ///< the Schur complements waiting for their parent's front
+  std::vector<int> stack_fronts_;  ///< whose they are, bottom to top
+  std::vector<double> work_;
+  int perturbed_ = 0;
+  mutable std::vector<double> x_, r_, rhs_, original_, residual_, gather_;
+  void solve_ordered(std::vector<double>& x) const;
 };
 
 /// The value of Ipopt's linear_solver option under which it finds SparseLdlt (this library, by

@@ -102,7 +102,7 @@ enum class Transcription {
 /// The robots' equations of motion in the OCP.
 /// The sparse symmetric indefinite solver of Ipopt's KKT systems.
 enum class LinearSolver {
-  kAuto,   ///< Tandem's for one robot, MUMPS for several (OcpSettings::linear_solver says why)
+  kAuto,   ///< Tandem's where it applies (OcpSettings::linear_solver says where)
   kLdlt,   ///< Tandem's (tandem::kkt::SparseLdlt, through Ipopt's Pardiso interface)
   kMumps,  ///< Ipopt's MUMPS
 };
@@ -140,15 +140,12 @@ struct OcpSettings {
   /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
   /// iterations and t_opt (PORD, 4, was slower on all but the panel).
   int mumps_pivot_order = 6;
-  /// Tandem's LDL^T and MUMPS take the same iterates (they factorize the same matrices). For
-  /// one robot Tandem's is much faster: robot A's KKT solves 16x (Ipopt's PDSystemSolverTotal
-  /// 98 -> 6 ms for the point-to-point solve), where MUMPS is mostly overhead. Two robots' factors
-  /// fill in (284 000 nonzeros for 6189 rows on the panel, against robot A's 14 000 for 2087),
-  /// which Tandem's simplicial factorization runs slower than MUMPS's blocked fronts on the
-  /// cooperative goals that start where another ended (tandem bench replan --goals 4: cold
-  /// solves 4.4 against 3.4 s, under load); from the scenario's start it was 20-40 % faster. So
-  /// kAuto picks it for one robot only. With the quasi-Newton Hessian (always with FD and
-  /// multiple shooting) MUMPS is used whatever this says (ocp.cpp says why).
+  /// Tandem's LDL^T (supernodal, Bunch-Kaufman pivots within its fronts, nested dissection for
+  /// the larger matrices) against MUMPS on the same problems, Release, one thread: robot A's
+  /// point-to-point solve 44 -> 15 ms, waypoints 159 -> 45, two robots 280 -> 115, the panel
+  /// 570 -> 240-300 ms (bench/README.md has the runs). kAuto takes it with the exact Hessian; with
+  /// the quasi-Newton one (always with FD and multiple shooting) MUMPS is used whatever this
+  /// says (ocp.cpp says why).
   LinearSolver linear_solver = LinearSolver::kAuto;
   /// CVODES settings of multiple shooting (the integration of each interval).
   ShootingSettings shooting;
