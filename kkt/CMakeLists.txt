@@ -8,4 +8,7 @@ target_include_directories(tandem_kkt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
 target_include_directories(tandem_kkt SYSTEM PRIVATE ${METIS_INCLUDE_DIR})
-target_link_libraries(tandem_kkt PUBLIC Eigen3::Eigen PRIVATE ${METIS_LIBRARY} tandem::warnings)
+# BLAS (libopenblas-dev) for the large fronts' products.
+find_package(BLAS REQUIRED)
+target_link_libraries(tandem_kkt PUBLIC Eigen3::Eigen PRIVATE ${METIS_LIBRARY} BLAS::BLAS
+                                                               tandem::warnings)

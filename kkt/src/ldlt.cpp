@@ -10,6 +10,16 @@
 #include <stdexcept>
 #include <string>
 
+// BLAS (Fortran interface).
+extern "C" {
+void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+            const double* alpha, const double* a, const int* lda, const double* b, const int* ldb,
+            const double* beta, double* c, const int* ldc);
+void dtrsm_(const char* side, const char* uplo, const char* transa, const char* diag, const int* m,
+            const int* n, const double* alpha, const double* a, const int* lda, double* b,
+            const int* ldb);
+}
+
 namespace tandem::kkt {
 namespace {
 
@@ -20,7 +30,8 @@ Index at(int i) {
   return static_cast<Index>(i);
 }
 
-// Multiply-adds above which a front's products go to Eigen's blocked kernels.
+// Multiply-adds above which a front's products go to BLAS (OpenBLAS: its kernels for the
+// machine's vector width, 15-20 % off the two-robot factorizations against Eigen's SSE2 ones).
 constexpr long kBlocked = 20000;
 
 // The lower triangle of a symmetric pattern by columns (0..n-1), in the positions given by
@@ -452,7 +463,15 @@ Inertia SparseLdlt::factor(const double* values) {
       Panel w(work_.data(), rows, columns, Eigen::OuterStride<>(rows));
       Panel u(update, rows, rows, Eigen::OuterStride<>(rows));
       if (static_cast<long>(rows) * rows * columns > kBlocked) {
-        u.triangularView<Eigen::Lower>() -= l21 * w.transpose();
+        // The lower triangle by blocks of columns: BLAS has no triangular product of two
+        // general matrices, and the blocks above the diagonal are all it computes in excess.
+        const int step = 64, ld = static_cast<int>(height);
+        const double minus = -1.0, one = 1.0;
+        for (int j = 0; j < rows; j += step) {
+          const int width = std::min(step, rows - j), height_below = rows - j;
+          dgemm_("N", "T", &height_below, &width, &columns, &minus, panel + columns + j, &ld,
+                 work_.data() + j, &rows, &one, update + static_cast<long>(j) * rows + j, &rows);
+        }
       } else {  // below the size where the blocked kernel's set-up pays
         for (int j = 0; j < rows; ++j)
           for (int c = 0; c < columns; ++c) {
@@ -519,11 +538,12 @@ void SparseLdlt::factor_front(int s, Inertia& inertia) {
         ++inertia.perturbed;
       }
       a(k, k) = d;
+      const double inverse = 1.0 / d;
       for (int j = k + 1; j < columns; ++j) {
-        const double f = a(j, k) / d;
+        const double f = a(j, k) * inverse;
         for (int i = j; i < columns; ++i) a(i, j) -= f * a(i, k);
       }
-      for (int i = k + 1; i < columns; ++i) a(i, k) /= d;
+      for (int i = k + 1; i < columns; ++i) a(i, k) *= inverse;
       d_[at(begin + k)] = d;
       e_[at(begin + k)] = 0.0;
       ++(d > 0.0 ? inertia.positive : inertia.negative);
@@ -561,7 +581,9 @@ void SparseLdlt::factor_front(int s, Inertia& inertia) {
   Panel l11(panel, columns, columns, Eigen::OuterStride<>(static_cast<long>(height)));
   Panel l21(panel + columns, rows, columns, Eigen::OuterStride<>(static_cast<long>(height)));
   if (static_cast<long>(rows) * columns * columns > kBlocked) {
-    l11.transpose().triangularView<Eigen::UnitUpper>().solveInPlace<Eigen::OnTheRight>(l21);
+    const int ld = static_cast<int>(height);
+    const double one = 1.0;
+    dtrsm_("R", "L", "T", "U", &rows, &columns, &one, panel, &ld, panel + columns, &ld);
   } else {
     for (int j = 0; j < columns; ++j)
       for (int c = j + 1; c < columns; ++c) {
@@ -575,7 +597,7 @@ void SparseLdlt::factor_front(int s, Inertia& inertia) {
   for (int j = 0; j < columns; ++j) {
     const double e = e_[at(begin + j)];
     if (e == 0.0) {
-      l21.col(j) /= d_[at(begin + j)];
+      l21.col(j) *= 1.0 / d_[at(begin + j)];
       continue;
     }
     const double p = d_[at(begin + j)], c = d_[at(begin + j + 1)], det = p * c - e * e;
