@@ -1861,20 +1861,6 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
 
 OcpSolver::~OcpSolver() = default;
 
-namespace {
-// Ipopt's linear_solver for a problem (OcpSettings::linear_solver). Tandem's LDL^T with the
-// exact Hessian only: with the quasi-Newton one (the FD model, and multiple shooting) its static
-// pivoting left robot A's FD reach and the FD bang-bang stalling at a dual infeasibility of 2e-10
-// ("search direction too small"), where MUMPS's threshold pivoting converges: the low-rank
-// update's solves amplify what the perturbed pivots leave.
-const char* linear_solver_for(const OcpSettings& settings) {
-  const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics &&
-                     settings.transcription != Transcription::kMultipleShooting;
-  return exact && settings.linear_solver != LinearSolver::kMumps ? kkt::ipopt_linear_solver()
-                                                                 : "mumps";
-}
-}  // namespace
-
 OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   Impl& s = *impl_;
   s.accepted.reset();
@@ -1892,15 +1878,14 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
         g.offsets.push_back(grasp_offset(s.problem, g, h));
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
   // Re-solves keep it: they start from this problem.
-  const char* linear_solver = linear_solver_for(s.settings);
-  s.app->Options()->SetStringValue("linear_solver", linear_solver);
+  const bool ldlt = s.settings.linear_solver == LinearSolver::kLdlt;
+  s.app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
   // With Tandem's factorization, the constraint rows regularized (-delta_c) in every iteration,
   // not only once a singular matrix is found: the cooperative grasps' constraint Jacobian is of
   // lower rank (redundant rows), which static pivoting leaves to perturbed pivots of the wrong
   // sign and Ipopt then to Hessian regularization, iteration after iteration (the panel: 91
   // iterations, 1.6 s; with this, 24-25 iterations, 0.25-0.4 s; robot A's the same).
-  s.app->Options()->SetStringValue(
-      "perturb_always_cd", std::string(linear_solver) == kkt::ipopt_linear_solver() ? "yes" : "no");
+  s.app->Options()->SetStringValue("perturb_always_cd", ldlt ? "yes" : "no");
   const double setup_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.

@@ -99,14 +99,13 @@ enum class Transcription {
   kMultipleShooting,
 };
 
-/// The robots' equations of motion in the OCP.
 /// The sparse symmetric indefinite solver of Ipopt's KKT systems.
 enum class LinearSolver {
-  kAuto,   ///< Tandem's where it applies (OcpSettings::linear_solver says where)
   kLdlt,   ///< Tandem's (tandem::kkt::SparseLdlt, through Ipopt's Pardiso interface)
   kMumps,  ///< Ipopt's MUMPS
 };
 
+/// The robots' equations of motion in the OCP.
 enum class DynamicsModel {
   kIntegrator,       ///< INT (eq. 10): u = qdd for every joint
   kForwardDynamics,  ///< FD (eq. 9): platform joints by acceleration, the others by torque through
@@ -142,11 +141,10 @@ struct OcpSettings {
   int mumps_pivot_order = 6;
   /// Tandem's LDL^T (supernodal, Bunch-Kaufman pivots within its fronts, nested dissection for
   /// the larger matrices) against MUMPS on the same problems, Release, one thread: robot A's
-  /// point-to-point solve 44 -> 15 ms, waypoints 159 -> 45, two robots 280 -> 115, the panel
-  /// 570 -> 240-300 ms (bench/README.md has the runs). kAuto takes it with the exact Hessian; with
-  /// the quasi-Newton one (always with FD and multiple shooting) MUMPS is used whatever this
-  /// says (ocp.cpp says why).
-  LinearSolver linear_solver = LinearSolver::kAuto;
+  /// point-to-point solve 44 -> 15 ms, waypoints 159 -> 45, two robots 280 -> 110, the panel
+  /// 570 -> 230-300 ms; with the FD model and multiple shooting (quasi-Newton Hessian) 10-40 %
+  /// faster too (bench/README.md has the runs).
+  LinearSolver linear_solver = LinearSolver::kLdlt;
   /// CVODES settings of multiple shooting (the integration of each interval).
   ShootingSettings shooting;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
