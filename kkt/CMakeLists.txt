@@ -4,11 +4,6 @@ add_library(tandem_kkt SHARED src/ldlt.cpp src/pardiso_api.cpp)
 add_library(tandem::kkt ALIAS tandem_kkt)
 set_target_properties(tandem_kkt PROPERTIES OUTPUT_NAME pardiso)
 target_include_directories(tandem_kkt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# METIS (libmetis-dev) for the nested-dissection ordering of the larger KKT matrices.
-find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
-find_library(METIS_LIBRARY metis REQUIRED)
-target_include_directories(tandem_kkt SYSTEM PRIVATE ${METIS_INCLUDE_DIR})
 # BLAS (libopenblas-dev) for the large fronts' products.
 find_package(BLAS REQUIRED)
-target_link_libraries(tandem_kkt PUBLIC Eigen3::Eigen PRIVATE ${METIS_LIBRARY} BLAS::BLAS
-                                                               tandem::warnings)
+target_link_libraries(tandem_kkt PUBLIC Eigen3::Eigen PRIVATE BLAS::BLAS tandem::warnings)

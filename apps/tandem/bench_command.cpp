@@ -77,7 +77,7 @@ int table1(const std::string& config, bool shooting) {
       "Table I, robot A: 10 seeded random reachable targets from home; N = 40, Ipopt (tol 1e-6); "
       "DC: trapezoidal collocation, exact Hessian with INT, limited-memory with FD; SA: multiple "
       "shooting, CVODES (Adams, rtol 1e-8) with sensitivities, limited-memory Hessian; KKT "
-      "solver: Tandem's LDL^T\n");
+      "solver: Tandem's LDL^T with the exact Hessian, MUMPS with the limited-memory one\n");
   std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s   %s\n", "problem", "t_comp ex", "t_comp mean",
               "n_it ex", "n_it mean", "t_opt", "TCP path", "solved",
               "paper: t_comp ex, mean, n_it ex, mean");

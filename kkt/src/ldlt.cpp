@@ -1,12 +1,13 @@
 #include "tandem/kkt/ldlt.hpp"
 
-#include <metis.h>
-
 #include <Eigen/Dense>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -92,12 +93,205 @@ double operations(int n, const std::vector<int>& rows, const std::vector<int>& c
   return total;
 }
 
+using Graph = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+// Approximate minimum degree (Eigen's AMD) of the subgraph of `graph` on `nodes`, appended to
+// `sequence`.
+void append_amd(const Graph& graph, const std::vector<int>& nodes, std::vector<int>& local,
+                std::vector<int>& sequence) {
+  const int m = static_cast<int>(nodes.size());
+  for (int k = 0; k < m; ++k) local[at(nodes[at(k)])] = k;
+  std::vector<Eigen::Triplet<double, int>> triplets;
+  for (int k = 0; k < m; ++k)
+    for (Graph::InnerIterator it(graph, nodes[at(k)]); it; ++it)
+      if (local[at(it.row())] >= 0) triplets.emplace_back(local[at(it.row())], k, 1.0);
+  Graph sub(m, m);
+  sub.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
+  Eigen::AMDOrdering<int>()(sub, amd);
+  for (int k = 0; k < m; ++k) sequence.push_back(nodes[at(amd.indices()[k])]);
+  for (int v : nodes) local[at(v)] = -1;
+}
+
+// Nested dissection by level sets (George's, with Liu's separators from a matching): from a
+// pseudo-peripheral node, breadth-first levels; between two adjacent levels near the middle,
+// the least vertex cover of the edges joining them (König: as many nodes as a maximum matching)
+// separates the nodes before from those after; both parts are dissected in turn, the separator
+// comes after them, and small parts are ordered by AMD. The OCP's KKT matrices are chains of time
+// steps, whose levels are slices across the chain: on the two robots' matrices, 21 M operations
+// against AMD's 64 M and METIS' 18 M, in ~1 ms against METIS' 25. Nodes of very high degree
+// would join every level: they go last, in no part.
+std::vector<int> level_set_dissection(const Graph& graph) {
+  const int n = static_cast<int>(graph.cols());
+  const int dense = std::max(16, static_cast<int>(10.0 * std::sqrt(static_cast<double>(n))));
+  std::vector<int> member(at(n), 0), level(at(n), -1), local(at(n), -1), sequence, last;
+  sequence.reserve(at(n));
+  std::vector<int> nodes;
+  for (int v = 0; v < n; ++v)
+    if (graph.outerIndexPtr()[v + 1] - graph.outerIndexPtr()[v] > dense)
+      last.push_back(v);
+    else
+      nodes.push_back(v);
+  int stamp = 0;
+  // Breadth-first levels from `root` among the nodes stamped `stamp`: the nodes by level.
+  std::vector<int> queue, level_start;
+  const auto levels_from = [&](int root) {
+    queue.assign(1, root);
+    level_start.assign(1, 0);
+    level[at(root)] = stamp;
+    for (std::size_t head = 0, end = 1; head < queue.size(); ++head) {
+      if (head == end) {
+        level_start.push_back(static_cast<int>(head));
+        end = queue.size();
+      }
+      for (Graph::InnerIterator it(graph, queue[head]); it; ++it)
+        if (member[at(it.row())] == stamp && level[at(it.row())] != stamp) {
+          level[at(it.row())] = stamp;
+          queue.push_back(it.row());
+        }
+    }
+    level_start.push_back(static_cast<int>(queue.size()));
+  };
+  constexpr std::size_t kLeaf = 128;
+  std::vector<std::pair<std::vector<int>, bool>> stack;
+  stack.emplace_back(std::move(nodes), false);
+  while (!stack.empty()) {
+    auto [part, separator] = std::move(stack.back());
+    stack.pop_back();
+    if (separator || part.size() <= kLeaf) {
+      if (separator)
+        sequence.insert(sequence.end(), part.begin(), part.end());
+      else
+        append_amd(graph, part, local, sequence);
+      continue;
+    }
+    ++stamp;
+    for (int v : part) member[at(v)] = stamp;
+    // A pseudo-peripheral root: restart from a least-degree node of the last level while that
+    // adds levels.
+    int root = part.front();
+    levels_from(root);
+    if (queue.size() < part.size()) {  // not connected: the component reached, then the rest
+      std::vector<int> rest;
+      for (int v : part)
+        if (level[at(v)] != stamp) rest.push_back(v);
+      stack.emplace_back(std::move(rest), false);
+      stack.emplace_back(std::vector<int>(queue.begin(), queue.end()), false);
+      continue;
+    }
+    for (int tries = 0; tries < 4; ++tries) {
+      const std::size_t depth = level_start.size();
+      int next = root, least = n + 1;
+      for (int q = level_start[depth - 2]; q < level_start[depth - 1]; ++q) {
+        const int v = queue[at(q)];
+        const int degree = graph.outerIndexPtr()[v + 1] - graph.outerIndexPtr()[v];
+        if (degree < least) {
+          least = degree;
+          next = v;
+        }
+      }
+      ++stamp;
+      for (int v : part) member[at(v)] = stamp;
+      levels_from(next);
+      if (level_start.size() <= depth) break;
+      root = next;
+    }
+    const int depth = static_cast<int>(level_start.size()) - 1;  // levels
+    if (depth < 3) {
+      append_amd(graph, part, local, sequence);
+      continue;
+    }
+    // Between two adjacent levels, the least vertex cover of the edges joining them separates
+    // the levels before from those after (König: as many as a maximum matching). Of the pairs
+    // of levels near the middle, the one of the least cover that leaves both sides a fifth.
+    const int total = static_cast<int>(queue.size());
+    int middle = 1;
+    while (middle < depth - 2 && level_start[at(middle + 1)] < total / 2) ++middle;
+    std::vector<int> best_cover;
+    int best = -1;
+    for (int l = std::max(1, middle - 3); l <= std::min(depth - 3, middle + 3); ++l) {
+      if (level_start[at(l)] < total / 5 || total - level_start[at(l) + 2] < total / 5) continue;
+      const int lb = level_start[at(l)], mb = level_start[at(l) + 1], rb = level_start[at(l) + 2];
+      for (int q = lb; q < rb; ++q) local[at(queue[at(q)])] = q - lb;  // left: < mb - lb
+      const int left = mb - lb, size = rb - lb;
+      std::vector<int> mate(at(size), -1), seen(at(size), -1);
+      // Kuhn's augmenting paths from each left node (the levels are a few dozen nodes).
+      for (int u = 0; u < left; ++u) {
+        std::function<bool(int)> augment = [&](int x) -> bool {
+          for (Graph::InnerIterator it(graph, queue[at(lb + x)]); it; ++it) {
+            const int y = local[at(it.row())];
+            if (y < left || level[at(it.row())] != stamp || seen[at(y)] == u) continue;
+            seen[at(y)] = u;
+            if (mate[at(y)] == -1 || augment(mate[at(y)])) {
+              mate[at(y)] = x;
+              mate[at(x)] = y;
+              return true;
+            }
+          }
+          return false;
+        };
+        augment(u);
+      }
+      // König: Z = what alternating paths reach from the unmatched left nodes; the cover is
+      // the left nodes outside Z and the right ones in it.
+      std::vector<char> reached(at(size), 0);
+      std::vector<int> frontier;
+      for (int u = 0; u < left; ++u)
+        if (mate[at(u)] == -1) {
+          reached[at(u)] = 1;
+          frontier.push_back(u);
+        }
+      while (!frontier.empty()) {
+        const int x = frontier.back();
+        frontier.pop_back();
+        for (Graph::InnerIterator it(graph, queue[at(lb + x)]); it; ++it) {
+          const int y = local[at(it.row())];
+          if (y < left || level[at(it.row())] != stamp || reached[at(y)]) continue;
+          reached[at(y)] = 1;
+          if (mate[at(y)] != -1 && !reached[at(mate[at(y)])]) {
+            reached[at(mate[at(y)])] = 1;
+            frontier.push_back(mate[at(y)]);
+          }
+        }
+      }
+      std::vector<int> cover;
+      for (int x = 0; x < size; ++x)
+        if ((x < left) != static_cast<bool>(reached[at(x)])) cover.push_back(queue[at(lb + x)]);
+      for (int q = lb; q < rb; ++q) local[at(queue[at(q)])] = -1;
+      if (best == -1 || cover.size() < best_cover.size()) {
+        best = l;
+        best_cover.swap(cover);
+      }
+    }
+    if (best == -1) {
+      append_amd(graph, part, local, sequence);
+      continue;
+    }
+    // Levels before best and the uncovered of best go first; those after, with the uncovered of
+    // best + 1, second.
+    for (int v : best_cover) level[at(v)] = -4;
+    std::vector<int> a, b, s = best_cover;
+    for (int q = 0; q < total; ++q) {
+      const int v = queue[at(q)];
+      if (level[at(v)] == -4) continue;
+      (q < level_start[at(best) + 1] ? a : b).push_back(v);
+    }
+    for (int v : queue) level[at(v)] = -1;
+    // Popped in reverse: a, then b, then the separator after both.
+    stack.emplace_back(std::move(s), true);
+    stack.emplace_back(std::move(b), false);
+    stack.emplace_back(std::move(a), false);
+  }
+  sequence.insert(sequence.end(), last.begin(), last.end());
+  return sequence;
+}
+
 // Approximate minimum degree (Eigen's AMD) and, where that leaves a factorization of more than
-// ~10^6 operations (then worth METIS' 10-30 ms, once per analysis), nested dissection (METIS); the
-// one of fewer operations. On the OCP's KKT matrices, chains of time steps, nested dissection cuts
-// them threefold for two robots; for one, AMD is as good and much quicker.
+// ~10^6 operations, nested dissection by level sets; the one of fewer operations. On the two
+// robots' KKT matrices dissection takes a third of AMD's operations (METIS' nested dissection,
+// measured against it, a quarter, but in 25 ms against 1); for one robot AMD is as good.
 std::vector<int> fill_reducing_order(int n, const std::vector<int>& rows,
-                                     const std::vector<int>& cols) {
+                                     const std::vector<int>& cols, Ordering ordering) {
   std::vector<Eigen::Triplet<double, int>> triplets;
   triplets.reserve(2 * rows.size() + at(n));
   for (Index e = 0; e < rows.size(); ++e) {
@@ -105,28 +299,17 @@ std::vector<int> fill_reducing_order(int n, const std::vector<int>& rows,
     if (rows[e] != cols[e]) triplets.emplace_back(cols[e], rows[e], 1.0);
   }
   for (int i = 0; i < n; ++i) triplets.emplace_back(i, i, 1.0);
-  Eigen::SparseMatrix<double, Eigen::ColMajor, int> graph(n, n);
+  Graph graph(n, n);
   graph.setFromTriplets(triplets.begin(), triplets.end());
+  if (ordering == Ordering::kNestedDissection) return level_set_dissection(graph);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
   Eigen::AMDOrdering<int>()(graph, amd);
   std::vector<int> best(amd.indices().data(), amd.indices().data() + n);
+  if (ordering == Ordering::kMinimumDegree) return best;
   const double amd_operations = operations(n, rows, cols, best);
   if (amd_operations < 1e6) return best;
-  std::vector<idx_t> start(at(n) + 1, 0), adjacent;
-  adjacent.reserve(2 * rows.size());
-  for (int j = 0; j < n; ++j) {
-    for (decltype(graph)::InnerIterator it(graph, j); it; ++it)
-      if (it.row() != j) adjacent.push_back(it.row());
-    start[at(j) + 1] = static_cast<idx_t>(adjacent.size());
-  }
-  idx_t vertices = n, options[METIS_NOPTIONS];
-  METIS_SetDefaultOptions(options);
-  std::vector<idx_t> permutation(at(n)), inverse(at(n));
-  if (METIS_NodeND(&vertices, start.data(), adjacent.data(), nullptr, options, permutation.data(),
-                   inverse.data()) != METIS_OK)
-    return best;
-  std::vector<int> nested(permutation.begin(), permutation.end());  // position -> index
-  if (operations(n, rows, cols, nested) < amd_operations) best.swap(nested);
+  std::vector<int> dissected = level_set_dissection(graph);
+  if (operations(n, rows, cols, dissected) < amd_operations) best.swap(dissected);
   return best;
 }
 
@@ -179,7 +362,7 @@ void SparseLdlt::order(const double* values) {
   for (int i = 0; i < n; ++i)
     zero[at(i)] = !(std::abs(diagonal[at(i)]) > pivot_tolerance * std::max(1.0, row_max[at(i)]));
 
-  std::vector<int> sequence = fill_reducing_order(n, rows_, cols_);
+  std::vector<int> sequence = fill_reducing_order(n, rows_, cols_, ordering);
   // Each zero-diagonal row needs a neighbour of nonzero diagonal of its own eliminated before it
   // or with it, or it is a zero pivot (two rows sharing one neighbour are a singular pair once it
   // is eliminated). In the ordering's order, each takes the first of its neighbours not yet
@@ -473,11 +656,23 @@ Inertia SparseLdlt::factor(const double* values) {
                  work_.data() + j, &rows, &one, update + static_cast<long>(j) * rows + j, &rows);
         }
       } else {  // below the size where the blocked kernel's set-up pays
-        for (int j = 0; j < rows; ++j)
-          for (int c = 0; c < columns; ++c) {
-            const double x = w(j, c);
-            for (int i = j; i < rows; ++i) u(i, j) -= l21(i, c) * x;
+        // Four columns of L21 a pass: a quarter of the passes over U's column.
+        for (int j = 0; j < rows; ++j) {
+          double* uj = update + static_cast<long>(j) * rows;
+          int c = 0;
+          for (; c + 4 <= columns; c += 4) {
+            const double x0 = w(j, c), x1 = w(j, c + 1), x2 = w(j, c + 2), x3 = w(j, c + 3);
+            const double *l0 = &l21(0, c), *l1 = &l21(0, c + 1), *l2 = &l21(0, c + 2),
+                         *l3 = &l21(0, c + 3);
+            for (int i = j; i < rows; ++i)
+              uj[i] -= l0[i] * x0 + l1[i] * x1 + l2[i] * x2 + l3[i] * x3;
           }
+          for (; c < columns; ++c) {
+            const double x = w(j, c);
+            const double* l = &l21(0, c);
+            for (int i = j; i < rows; ++i) uj[i] -= l[i] * x;
+          }
+        }
       }
       stack_fronts_[at(waiting++)] = s;
       top += block;

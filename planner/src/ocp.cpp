@@ -1878,7 +1878,11 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
         g.offsets.push_back(grasp_offset(s.problem, g, h));
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
   // Re-solves keep it: they start from this problem.
-  const bool ldlt = s.settings.linear_solver == LinearSolver::kLdlt;
+  const bool quasi_newton = !s.settings.exact_hessian ||
+                            s.settings.model == DynamicsModel::kForwardDynamics ||
+                            s.settings.transcription == Transcription::kMultipleShooting;
+  const bool ldlt = s.settings.linear_solver == LinearSolver::kLdlt ||
+                    (s.settings.linear_solver == LinearSolver::kAuto && !quasi_newton);
   s.app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
   // With Tandem's factorization, the constraint rows regularized (-delta_c) in every iteration,
   // not only once a singular matrix is found: the cooperative grasps' constraint Jacobian is of

@@ -141,12 +141,14 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("exact_hessian")) s.exact_hessian = v->as_bool();
   if (auto v = f.optional("linear_solver")) {
     const std::string l = v->as_string();
-    if (l == "ldlt")
+    if (l == "auto")
+      s.linear_solver = LinearSolver::kAuto;
+    else if (l == "ldlt")
       s.linear_solver = LinearSolver::kLdlt;
     else if (l == "mumps")
       s.linear_solver = LinearSolver::kMumps;
     else
-      v->fail("'" + l + "': expected ldlt or mumps");
+      v->fail("'" + l + "': expected auto, ldlt or mumps");
   }
   if (auto v = f.optional("self_collision")) s.self_collision = v->as_bool();
   if (auto v = f.optional("collision_margin")) s.collision_margin = v->as_double(0.0, 1.0);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 #include <random>
 
 #include "allocation_probe.hpp"
@@ -17,6 +18,20 @@ struct Kkt {
   std::vector<int> rows, cols;
   std::vector<double> values;
 };
+
+// The upper triangle of A with every diagonal entry (Ipopt gives them all).
+Kkt entries(const Eigen::MatrixXd& A) {
+  Kkt kkt;
+  kkt.dense = A;
+  for (int j = 0; j < A.cols(); ++j)
+    for (int i = 0; i <= j; ++i)
+      if (i == j || A(i, j) != 0.0) {
+        kkt.rows.push_back(i);
+        kkt.cols.push_back(j);
+        kkt.values.push_back(A(i, j));
+      }
+  return kkt;
+}
 
 // n primal rows, m constraint rows; each primal couples to a few others, each constraint to a
 // few primals. `delta` is added to the primal diagonal and `-c` to the constraint diagonal.
@@ -44,16 +59,7 @@ Kkt random_kkt(int n, int m, double delta, double c, unsigned seed) {
     }
     A(n + r, n + r) = -c;
   }
-  Kkt kkt;
-  kkt.dense = A;
-  // The upper triangle, with every diagonal entry (Ipopt gives them all), shuffled.
-  for (int j = 0; j < n + m; ++j)
-    for (int i = 0; i <= j; ++i)
-      if (i == j || A(i, j) != 0.0) {
-        kkt.rows.push_back(i);
-        kkt.cols.push_back(j);
-        kkt.values.push_back(A(i, j));
-      }
+  const Kkt kkt = entries(A);  // shuffled below
   std::vector<size_t> perm(kkt.rows.size());
   for (size_t e = 0; e < perm.size(); ++e) perm[e] = e;
   std::shuffle(perm.begin(), perm.end(), rng);
@@ -138,6 +144,62 @@ TEST(SparseLdlt, LargeFrontsSolveAndCountTheInertia) {
   EXPECT_LT((b - kkt.dense * x).norm() / b.norm(), 1e-13 * cond) << inertia.perturbed;
 }
 
+// Shaped like the OCP's: a chain of time steps (each step's variables coupled among themselves,
+// its constraints to this step's and the next's variables), one variable coupled to every
+// constraint (the free final time), and a second chain not connected to the first; with each
+// ordering (nested dissection meets a dense node and two components). The Hessian is diagonally
+// dominant and the constraints independent: as many positive eigenvalues as variables, negative as
+// constraints.
+TEST(SparseLdlt, ChainsOfTimeStepsSolveAndCountTheInertia) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int steps = 100, vars = 16, cons = 10, chains = 2;
+  const int step = vars + cons, chain = steps * step, n = chains * chain + 1, time = n - 1;
+  std::vector<int> rows, cols;
+  std::vector<double> values;
+  const auto add = [&](int i, int j, double v) {  // i <= j
+    rows.push_back(i);
+    cols.push_back(j);
+    values.push_back(v);
+  };
+  add(time, time, 1.0);
+  for (int c = 0; c < chains; ++c)
+    for (int k = 0; k < steps; ++k) {
+      const int v0 = c * chain + k * step, c0 = v0 + vars;
+      for (int i = 0; i < vars; ++i) {
+        add(v0 + i, v0 + i, 2.0 + u(rng));
+        for (int j = 0; j < i; ++j)
+          if (u(rng) > 0.3) add(v0 + j, v0 + i, 0.05 * u(rng));
+      }
+      for (int r = 0; r < cons; ++r) {
+        add(c0 + r, c0 + r, 0.0);
+        add(v0 + r, c0 + r, 1.0 + u(rng) * 0.5);  // independent rows
+        for (int i = 0; i < vars; ++i) {
+          if (i != r && u(rng) > 0.5) add(v0 + i, c0 + r, 0.3 * u(rng));
+          if (k + 1 < steps && u(rng) > 0.7) add(c0 + r, v0 + step + i, 0.3 * u(rng));
+        }
+        if (c == 0) add(c0 + r, time, 0.1 * u(rng));
+      }
+    }
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (size_t e = 0; e < rows.size(); ++e) triplets.emplace_back(rows[e], cols[e], values[e]);
+  Eigen::SparseMatrix<double> upper(n, n);
+  upper.setFromTriplets(triplets.begin(), triplets.end());
+  for (const Ordering ordering :
+       {Ordering::kFewerOperations, Ordering::kMinimumDegree, Ordering::kNestedDissection}) {
+    SparseLdlt ldlt;
+    ldlt.ordering = ordering;
+    ldlt.analyse(n, rows, cols);
+    const Inertia inertia = ldlt.factor(values.data());
+    EXPECT_EQ(inertia.positive, chains * steps * vars + 1);
+    EXPECT_EQ(inertia.negative, chains * steps * cons);
+    Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0), x = b;
+    ldlt.solve(x.data());
+    const Eigen::VectorXd r = b - upper.selfadjointView<Eigen::Upper>() * x;
+    EXPECT_LT(r.norm() / b.norm(), 1e-10) << inertia.perturbed;  // ~n eps times a growth of 10
+  }
+}
+
 // A constraint row of zero diagonal whose variable has a tiny Hessian entry: on its own either
 // is a zero pivot; together they are a 2x2 pivot, and nothing is perturbed.
 TEST(SparseLdlt, PairsAZeroDiagonalRowWithItsVariable) {
@@ -147,18 +209,10 @@ TEST(SparseLdlt, PairsAZeroDiagonalRowWithItsVariable) {
       1.0, 0.0, 0.0, 0.5,     //
       0.3, 0.0, 2.0, 0.1,     //
       0.0, 0.5, 0.1, -1.0;
-  std::vector<int> rows, cols;
-  std::vector<double> values;
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i <= j; ++i)
-      if (i == j || A(i, j) != 0.0) {
-        rows.push_back(i);
-        cols.push_back(j);
-        values.push_back(A(i, j));
-      }
+  const Kkt kkt = entries(A);
   SparseLdlt ldlt;
-  ldlt.analyse(4, rows, cols);
-  const Inertia inertia = ldlt.factor(values.data());
+  ldlt.analyse(4, kkt.rows, kkt.cols);
+  const Inertia inertia = ldlt.factor(kkt.values.data());
   const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A).eigenvalues();
   EXPECT_EQ(inertia.perturbed, 0);
   EXPECT_EQ(inertia.negative, (eig.array() < 0).count());

@@ -113,7 +113,7 @@ TEST(Scenario, Errors) {
   expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = 1; },
                "field 'ocp.intervals': value 1 out of range");
   expect_error([](YAML::Node& d) { d["ocp"]["linear_solver"] = "ma27"; },
-               "field 'ocp.linear_solver': 'ma27': expected ldlt or mumps");
+               "field 'ocp.linear_solver': 'ma27': expected auto, ldlt or mumps");
   expect_error([](YAML::Node& d) { d["ocp"]["transcription"] = "pseudospectral"; },
                "field 'ocp.transcription': 'pseudospectral': expected trapezoidal, "
                "hermite_simpson or multiple_shooting");

@@ -1,21 +1,21 @@
 #pragma once
 // A sparse LDL^T factorization of symmetric indefinite matrices with their inertia, for the KKT
 // systems of Ipopt's interior point (10^3-10^4 rows), where MUMPS spends most of each iteration
-// on its own overhead (robot A: ~2.5 ms of an iteration's 3 ms) and, on the two-robot problems,
-// a simplicial factorization on the filled-in fronts (300 000 nonzeros in L: ~30 ms).
+// on its own overhead (robot A: ~2.5 ms of an iteration's 3 ms).
 //
-// Supernodal and multifrontal: columns with the same structure below the diagonal are factorized
-// together as one dense front (triangular solve and a lower-triangular matrix product, Eigen's
-// blocked kernels), and each front passes its Schur complement to its parent's.
+// Supernodal and multifrontal: columns with the same structure below the diagonal (relaxed:
+// CHOLMOD's amalgamation rule) are factorized together as one dense front, by a triangular solve
+// and a lower-triangular product (BLAS for the large ones), and each front passes its Schur
+// complement to its parent's. Ordered by AMD, or for the larger matrices by nested dissection
+// (ldlt.cpp says how), whichever needs fewer operations.
 //
 // Pivoting, as Pardiso's: 1x1 and 2x2 Bunch-Kaufman pivots within a front's own columns, and a
 // static perturbation where no pivot there is large enough (smaller than `pivot_tolerance` times
 // its row's largest entry: replaced by that size with its sign, zero taken as negative). So that
-// a constraint row of zero diagonal can pair with a variable in a 2x2 pivot instead of being
-// perturbed, the ordering matches each such row with its largest neighbour and orders the pair as
-// one node (approximate minimum degree, Eigen's AMD, on the pairs' graph) and the pair goes to one
-// front. Because the matching needs the values (which diagonals are zero), the ordering is chosen
-// at the first factor(), and kept for every later one.
+// a constraint row of zero diagonal has a 2x2 pivot to make, each such row is given a neighbour
+// of nonzero diagonal of its own, eliminated before it or just before it in the same front.
+// Because that needs the values (which diagonals are zero), the ordering is chosen at the first
+// factor() and kept for every later one.
 //
 // After perturbed pivots the factors are of a nearby matrix: solve() refines on the matrix itself,
 // and Ipopt's iterative refinement of the whole system absorbs the rest.
@@ -26,6 +26,13 @@ namespace tandem::kkt {
 struct Inertia {
   int positive = 0, negative = 0;
   int perturbed = 0;  ///< pivots replaced (static pivoting)
+};
+
+/// The fill-reducing ordering (chosen at the first factor()).
+enum class Ordering {
+  kFewerOperations,   ///< minimum degree, or nested dissection where that needs fewer
+  kMinimumDegree,     ///< approximate minimum degree (Eigen's AMD)
+  kNestedDissection,  ///< by level sets (ldlt.cpp)
 };
 
 class SparseLdlt {
@@ -45,6 +52,7 @@ class SparseLdlt {
   /// Entries stored below the diagonal of L, the explicit zeros of merged fronts included
   /// (0 before the first factor()).
   long factor_nonzeros() const { return lx_.empty() ? 0 : static_cast<long>(below_); }
+  Ordering ordering = Ordering::kFewerOperations;
   double pivot_tolerance = 1e-10;
   int refinement_steps = 2;
 

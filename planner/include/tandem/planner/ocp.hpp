@@ -101,6 +101,7 @@ enum class Transcription {
 
 /// The sparse symmetric indefinite solver of Ipopt's KKT systems.
 enum class LinearSolver {
+  kAuto,   ///< Tandem's with the exact Hessian, MUMPS with the quasi-Newton one
   kLdlt,   ///< Tandem's (tandem::kkt::SparseLdlt, through Ipopt's Pardiso interface)
   kMumps,  ///< Ipopt's MUMPS
 };
@@ -141,10 +142,12 @@ struct OcpSettings {
   int mumps_pivot_order = 6;
   /// Tandem's LDL^T (supernodal, Bunch-Kaufman pivots within its fronts, nested dissection for
   /// the larger matrices) against MUMPS on the same problems, Release, one thread: robot A's
-  /// point-to-point solve 44 -> 15 ms, waypoints 159 -> 45, two robots 280 -> 110, the panel
-  /// 570 -> 230-300 ms; with the FD model and multiple shooting (quasi-Newton Hessian) 10-40 %
-  /// faster too (bench/README.md has the runs).
-  LinearSolver linear_solver = LinearSolver::kLdlt;
+  /// point-to-point solve 44 -> 15 ms, waypoints 159 -> 45, two robots 280 -> 100-110, the panel
+  /// 570 -> 230-290 ms (bench/README.md has the runs). With the quasi-Newton Hessian (always with
+  /// FD and multiple shooting) it was 10-40 % faster too, but robot A's FD reach hit the
+  /// iteration limit after a change of rounding in the factorization (MUMPS's threshold pivoting
+  /// converges there): kAuto keeps MUMPS for those.
+  LinearSolver linear_solver = LinearSolver::kAuto;
   /// CVODES settings of multiple shooting (the integration of each interval).
   ShootingSettings shooting;
   double max_final_time = 60.0;  ///< s, upper bound of t_f
