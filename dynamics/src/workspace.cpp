@@ -44,7 +44,9 @@ Workspace::Workspace(const Model& model) {
   control = Eigen::VectorXd::Zero(model.nv());
   for (auto* m : {&dtau_dq, &dtau_dqd, &dqdd_dq, &dqdd_dqd, &Minv, &dqdd_du, &Hinv})
     *m = Eigen::MatrixXd::Zero(model.nv(), model.nv());
-  llt = Eigen::LLT<Eigen::MatrixXd>(model.nv());
+  // Sized by factorizing the identity: an LLT only constructed leaves its `info` unset, which
+  // copying a workspace then reads (UBSan: an invalid enum value).
+  llt.compute(Eigen::MatrixXd::Identity(model.nv(), model.nv()));
 }
 
 }  // namespace tandem::dynamics
