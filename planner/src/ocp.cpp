@@ -1850,6 +1850,17 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
   const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
+  // Multiple shooting is quasi-Newton too (shooting_nlp.cpp).
+  const bool quasi_newton = !exact || settings.transcription == Transcription::kMultipleShooting;
+  const bool ldlt = settings.linear_solver == LinearSolver::kLdlt ||
+                    (settings.linear_solver == LinearSolver::kAuto && !quasi_newton);
+  app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
+  // With Tandem's factorization, the constraint rows regularized (-delta_c) in every iteration,
+  // not only once a singular matrix is found: the cooperative grasps' constraint Jacobian is of
+  // lower rank (redundant rows), which static pivoting leaves to perturbed pivots of the wrong
+  // sign and Ipopt then to Hessian regularization, iteration after iteration (the panel: 91
+  // iterations, 1.6 s; with this, 24-25 iterations, 0.25-0.4 s; robot A's the same).
+  app->Options()->SetStringValue("perturb_always_cd", ldlt ? "yes" : "no");
   // By default MUMPS's analysis permutes the KKT matrix by a maximum-weight matching (MC64); on
   // these (INT, exact Hessian) it cost time and bought nothing. Without it (tandem bench table1,
   // casadi/compare.py): the cooperative panel's cold solve 732 -> 513 ms and its analysis
@@ -1877,19 +1888,6 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
       for (size_t h = 1; h < g.holders.size(); ++h)
         g.offsets.push_back(grasp_offset(s.problem, g, h));
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
-  // Re-solves keep it: they start from this problem.
-  const bool quasi_newton = !s.settings.exact_hessian ||
-                            s.settings.model == DynamicsModel::kForwardDynamics ||
-                            s.settings.transcription == Transcription::kMultipleShooting;
-  const bool ldlt = s.settings.linear_solver == LinearSolver::kLdlt ||
-                    (s.settings.linear_solver == LinearSolver::kAuto && !quasi_newton);
-  s.app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
-  // With Tandem's factorization, the constraint rows regularized (-delta_c) in every iteration,
-  // not only once a singular matrix is found: the cooperative grasps' constraint Jacobian is of
-  // lower rank (redundant rows), which static pivoting leaves to perturbed pivots of the wrong
-  // sign and Ipopt then to Hessian regularization, iteration after iteration (the panel: 91
-  // iterations, 1.6 s; with this, 24-25 iterations, 0.25-0.4 s; robot A's the same).
-  s.app->Options()->SetStringValue("perturb_always_cd", ldlt ? "yes" : "no");
   const double setup_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
