@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -6,6 +7,7 @@
 #include <iterator>
 #include <lcm/lcm-cpp.hpp>
 #include <optional>
+#include <vector>
 
 #include "commands.hpp"
 #include "json.hpp"
@@ -301,6 +303,7 @@ void publish(const std::string& channel, const planner::Scenario& scenario,
 int solve_command(const Args& args) {
   std::string scenario_file, csv, json_file, channel;
   std::optional<int64_t> start_utime;  // of the published plan; default: now
+  int repeat = 1;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--csv" && i + 1 < args.size()) {
       csv = args[++i];
@@ -308,23 +311,39 @@ int solve_command(const Args& args) {
       json_file = args[++i];
     } else if (args[i] == "--publish" && i + 1 < args.size()) {
       channel = args[++i];
+    } else if (args[i] == "--repeat" && i + 1 < args.size()) {
+      repeat = std::atoi(args[++i].c_str());
+      if (repeat < 1) {
+        std::cerr << "tandem solve: --repeat needs a count of at least 1, not '" << args[i]
+                  << "'\n";
+        return 2;
+      }
     } else if (args[i] == "--start-utime" && i + 1 < args.size()) {
       start_utime = std::stoll(args[++i]);
     } else if (scenario_file.empty() && args[i].rfind("--", 0) != 0) {
       scenario_file = args[i];
     } else {
-      std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish "
-                   "CHANNEL [--start-utime US]]\n";
+      std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--repeat R] "
+                   "[--publish CHANNEL [--start-utime US]]\n";
       return 2;
     }
   }
   if (scenario_file.empty()) {
-    std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--publish CHANNEL "
-                 "[--start-utime US]]\n";
+    std::cerr << "usage: tandem solve SCENARIO.yaml [--csv FILE] [--json FILE] [--repeat R] "
+                 "[--publish CHANNEL [--start-utime US]]\n";
     return 2;
   }
   const planner::Scenario scenario = planner::load_scenario(scenario_file);
-  const planner::OcpSolution s = planner::solve_ocp(scenario.problem, scenario.settings);
+  planner::OcpSolution s = planner::solve_ocp(scenario.problem, scenario.settings);
+  // --repeat: the same solve again from scratch (solver, NLP, guess), for its time: the median
+  // of all is reported, as a benchmark of another solver called R times in one process would.
+  std::vector<double> times{s.solve_time};
+  for (int r = 1; r < repeat && s.status == planner::OcpStatus::kSolved; ++r)
+    times.push_back(planner::solve_ocp(scenario.problem, scenario.settings).solve_time);
+  if (times.size() > 1) {
+    std::sort(times.begin(), times.end());
+    s.solve_time = times[times.size() / 2];
+  }
   std::printf("scenario %s: %s\n", scenario.name.c_str(), status_name(s.status));
   if (s.status != planner::OcpStatus::kSolved) {
     std::printf("  %s\n", s.message.c_str());
@@ -333,6 +352,9 @@ int solve_command(const Args& args) {
   }
   std::printf("  t_opt %.6f s, %d Ipopt iterations (status %d), solve %.1f ms (+ %.1f ms setup)\n",
               s.t_opt, s.iterations, s.ipopt_status, 1e3 * s.solve_time, 1e3 * s.setup_time);
+  if (times.size() > 1)
+    std::printf("  (solve time: the median of %zu solves, %.1f to %.1f ms)\n", times.size(),
+                1e3 * times.front(), 1e3 * times.back());
   std::printf("  %d collision constraints in the NLP after %d screening round(s)\n",
               s.collision_rows, s.screening_rounds);
   if (scenario.problem.obstacles)

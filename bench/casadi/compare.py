@@ -7,7 +7,7 @@ Usage (the project's venv has casadi 3.8.2, see scripts/requirements-test.txt):
     # run tandem on scenarios first, then CasADi on its exports
     python bench/casadi/compare.py --tandem build/release/apps/tandem \\
         config/scenarios/robot_a_point_to_point.yaml [MORE.yaml ...]
-    options: --repeat R (median of R solves per side; tandem is re-run with --tandem),
+    options: --repeat R (median of R solves per side, each in one process),
              --default-mu (also solve with Ipopt's default mu_init 0.1),
              --max-rel-diff X (exit 1 when |t_opt difference| / t_opt(Tandem) > X)
 
@@ -15,10 +15,14 @@ What it measures, one thread on both sides (OPENBLAS_NUM_THREADS=OMP_NUM_THREADS
 tandem it runs): Tandem's solve time is the JSON's result.solve_time (C++ steady clock around its
 Ipopt solves, all screening rounds); CasADi's is Ipopt's wall time inside the nlpsol call
 (solver.stats()["t_wall_total"]) and, of that, the share spent evaluating CasADi's functions
-(the t_wall_nlp_* entries). Both exclude building the NLP. It prints both times, iteration counts
-and t_opt, the relative t_opt difference and the ratio CasADi / Tandem (Tandem's speed-up), as a
-markdown table with means for several problems. "TANDEM WORSE" flags a Tandem t_opt more than
-0.5 % above CasADi's (a worse local optimum, or a constraint screening left out).
+(the t_wall_nlp_* entries). Both exclude building the NLP. With --repeat R, both sides solve R
+times in one process and report the median: CasADi calls its nlpsol R times, `tandem solve
+--repeat R` solves R times from scratch (solver, NLP, guess); either's first solve pays the
+process's cold caches and page faults, which the median leaves out on both sides. It prints
+both times, iteration counts and t_opt, the relative t_opt difference and the ratio CasADi /
+Tandem (Tandem's speed-up), as a markdown table with means for several problems. "TANDEM WORSE"
+flags a Tandem t_opt more than 0.5 % above CasADi's (a worse local optimum, or a constraint
+screening left out).
 
 How the problem maps to the paper (eq. 10-17) and to planner/src/ocp.cpp, which it reproduces:
 - the OCP (12) for model INT (10, u = qdd), its system equations (12b) as trapezoidal defects
@@ -401,18 +405,12 @@ def check_kinematics(problem: Problem) -> str:
 
 def run_tandem(binary: str, scenario: str, out_dir: Path, repeat: int) -> Path:
     out = out_dir / (Path(scenario).stem + ".json")
-    times = []
-    for _ in range(repeat):
-        out.unlink(missing_ok=True)
-        # Exit status 1 is an unsolved problem, which build() reports from the JSON.
-        run = subprocess.run([binary, "solve", scenario, "--json", str(out)], capture_output=True,
-                             text=True)
-        if not out.exists():
-            raise CompareError(f"{scenario}: tandem wrote no JSON ({run.stderr.strip()})")
-        times.append(json.loads(out.read_text())["result"]["solve_time"])
-    d = json.loads(out.read_text())
-    d["result"]["solve_time"] = statistics.median(times)
-    out.write_text(json.dumps(d))
+    # One process solving `repeat` times from scratch; the JSON's solve_time is their median.
+    # Exit status 1 is an unsolved problem, which build() reports from the JSON.
+    run = subprocess.run([binary, "solve", scenario, "--json", str(out), "--repeat", str(repeat)],
+                         capture_output=True, text=True)
+    if not out.exists():
+        raise CompareError(f"{scenario}: tandem wrote no JSON ({run.stderr.strip()})")
     return out
 
 

@@ -35,6 +35,12 @@ Eigen::Vector3d pair_geometry(const Model& model_a, const Workspace& ws_a, const
 }
 }  // namespace
 
+double sphere_distance(const Model& model_a, const Workspace& ws_a, const SphereRef& a,
+                       const Model& model_b, const Workspace& ws_b, const SphereRef& b) {
+  return (sphere_center(model_a, ws_a, a) - sphere_center(model_b, ws_b, b)).norm() -
+         a.sphere().radius - b.sphere().radius;
+}
+
 double sphere_distance(const Model& model, Workspace& ws, const SphereRef& a, const SphereRef& b,
                        Eigen::Ref<Eigen::VectorXd> gradient) {
   check_size("sphere_distance", "gradient", gradient.size(), model.nv());

@@ -34,6 +34,9 @@ Index at(int i) {
 // Multiply-adds above which a front's products go to BLAS (OpenBLAS: its kernels for the
 // machine's vector width, 15-20 % off the two-robot factorizations against Eigen's SSE2 ones).
 constexpr long kBlocked = 20000;
+// Entries of L21 up to which the solve's products are plain loops: below it Eigen's
+// matrix-vector kernels cost more in set-up than they save.
+constexpr int kShortProduct = 256;
 
 // The lower triangle of a symmetric pattern by columns (0..n-1), in the positions given by
 // `position`: rows below the diagonal only.
@@ -80,36 +83,68 @@ void elimination_tree(int n, const std::vector<int>& start, const std::vector<in
   }
 }
 
-// Multiply-adds of a simplicial factorization in the order `sequence`: what the orderings are
-// compared by.
-double operations(int n, const std::vector<int>& rows, const std::vector<int>& cols,
-                  const std::vector<int>& sequence) {
-  std::vector<int> position(at(n)), start, index, parent, below;
-  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
-  lower_by_columns(n, rows, cols, position, start, index);
-  elimination_tree(n, start, index, parent, below);
-  double total = 0.0;
-  for (int c : below) total += static_cast<double>(c) * c;
-  return total;
+// The adjacency of a symmetric pattern, diagonal included; char values: only the pattern is read.
+using Graph = Eigen::SparseMatrix<char, Eigen::ColMajor, int>;
+using Permutation = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+
+// Approximate minimum degree (Eigen's AMD, the CSparse code) of a symmetric graph; its
+// public AMDOrdering would first form A + A^T of a graph that is symmetric already.
+void amd(Graph graph, Permutation& permutation) {
+  Eigen::internal::minimum_degree_ordering(graph, permutation);
 }
 
-using Graph = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+// The graph of entries (rows[e], cols[e]) and their transposes, each edge once.
+Graph symmetric_graph(int n, const std::vector<int>& rows, const std::vector<int>& cols) {
+  std::vector<int> start(at(n) + 1, 0);
+  for (Index e = 0; e < rows.size(); ++e)
+    if (rows[e] != cols[e]) {
+      ++start[at(rows[e]) + 1];
+      ++start[at(cols[e]) + 1];
+    }
+  for (int j = 0; j < n; ++j) start[at(j) + 1] += start[at(j)] + 1;  // + the diagonal
+  std::vector<int> index(at(start.back())), next(start.begin(), start.end() - 1);
+  for (int j = 0; j < n; ++j) index[at(next[at(j)]++)] = j;
+  for (Index e = 0; e < rows.size(); ++e)
+    if (rows[e] != cols[e]) {
+      index[at(next[at(cols[e])]++)] = rows[e];
+      index[at(next[at(rows[e])]++)] = cols[e];
+    }
+  // Duplicates (an entry given in both triangles, or twice) dropped while compressing.
+  Graph graph(n, n);
+  graph.reserve(static_cast<Eigen::Index>(index.size()));
+  std::vector<int> seen(at(n), -1);
+  int* outer = graph.outerIndexPtr();
+  int kept = 0;
+  for (int j = 0; j < n; ++j) {
+    outer[j] = kept;
+    for (int p = start[at(j)]; p < next[at(j)]; ++p)
+      if (seen[at(index[at(p)])] != j) {
+        seen[at(index[at(p)])] = j;
+        graph.data().index(kept) = index[at(p)];
+        graph.data().value(kept) = 1;
+        ++kept;
+      }
+  }
+  outer[n] = kept;
+  graph.data().resize(kept);
+  return graph;
+}
 
-// Approximate minimum degree (Eigen's AMD) of the subgraph of `graph` on `nodes`, appended to
-// `sequence`.
+// Approximate minimum degree of the subgraph of `graph` on `nodes`, appended to `sequence`.
 void append_amd(const Graph& graph, const std::vector<int>& nodes, std::vector<int>& local,
                 std::vector<int>& sequence) {
   const int m = static_cast<int>(nodes.size());
   for (int k = 0; k < m; ++k) local[at(nodes[at(k)])] = k;
-  std::vector<Eigen::Triplet<double, int>> triplets;
+  std::vector<int> rows, cols;
   for (int k = 0; k < m; ++k)
     for (Graph::InnerIterator it(graph, nodes[at(k)]); it; ++it)
-      if (local[at(it.row())] >= 0) triplets.emplace_back(local[at(it.row())], k, 1.0);
-  Graph sub(m, m);
-  sub.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
-  Eigen::AMDOrdering<int>()(sub, amd);
-  for (int k = 0; k < m; ++k) sequence.push_back(nodes[at(amd.indices()[k])]);
+      if (local[at(it.row())] >= k) {
+        rows.push_back(local[at(it.row())]);
+        cols.push_back(k);
+      }
+  Permutation permutation;
+  amd(symmetric_graph(m, rows, cols), permutation);
+  for (int k = 0; k < m; ++k) sequence.push_back(nodes[at(permutation.indices()[k])]);
   for (int v : nodes) local[at(v)] = -1;
 }
 
@@ -286,37 +321,85 @@ std::vector<int> level_set_dissection(const Graph& graph) {
   return sequence;
 }
 
-// Approximate minimum degree (Eigen's AMD) and, where that leaves a factorization of more than
-// ~10^6 operations, nested dissection by level sets; the one of fewer operations. On the two
-// robots' KKT matrices dissection takes a third of AMD's operations (METIS' nested dissection,
-// measured against it, a quarter, but in 25 ms against 1); for one robot AMD is as good.
-std::vector<int> fill_reducing_order(int n, const std::vector<int>& rows,
-                                     const std::vector<int>& cols, Ordering ordering) {
-  std::vector<Eigen::Triplet<double, int>> triplets;
-  triplets.reserve(2 * rows.size() + at(n));
-  for (Index e = 0; e < rows.size(); ++e) {
-    triplets.emplace_back(rows[e], cols[e], 1.0);
-    if (rows[e] != cols[e]) triplets.emplace_back(cols[e], rows[e], 1.0);
+// A candidate elimination order: the sequence, with each zero-diagonal row given a neighbour
+// (below), its elimination tree and the multiply-adds of a simplicial factorization in it
+// (what candidates are compared by).
+struct Candidate {
+  std::vector<int> sequence;  ///< position -> original index
+  std::vector<char> follows;  ///< by original index: merged with the row before it
+  std::vector<int> parent, below;
+  double operations = 0.0;
+};
+
+// Each zero-diagonal row needs a neighbour of nonzero diagonal of its own eliminated before it
+// or with it, or it is a zero pivot (two rows sharing one neighbour are a singular pair once it
+// is eliminated). In the ordering's order, each takes the first of its neighbours not yet
+// taken; where that comes after the row, the row moves to just after it, and the two go to one
+// front, where they make a 2x2 pivot. The fill stays as it was (eliminating the row first had
+// joined its neighbours already), where ordering matched pairs as one node doubles it.
+Candidate candidate(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+                    const double* values, const std::vector<char>& zero,
+                    const std::vector<int>& sequence) {
+  const Index nnz = rows.size();
+  std::vector<int> position(at(n));
+  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
+  std::vector<int> nstart(at(n) + 1, 0), neighbours;  // of the zero rows: the others' positions
+  for (Index e = 0; e < nnz; ++e) {
+    const int r = rows[e], c = cols[e];
+    if (values[e] == 0.0) continue;  // a structural entry of zero value joins nothing
+    if (zero[at(r)] && !zero[at(c)]) ++nstart[at(r) + 1];
+    if (zero[at(c)] && !zero[at(r)]) ++nstart[at(c) + 1];
   }
-  for (int i = 0; i < n; ++i) triplets.emplace_back(i, i, 1.0);
-  Graph graph(n, n);
-  graph.setFromTriplets(triplets.begin(), triplets.end());
-  if (ordering == Ordering::kNestedDissection) return level_set_dissection(graph);
-  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
-  Eigen::AMDOrdering<int>()(graph, amd);
-  std::vector<int> best(amd.indices().data(), amd.indices().data() + n);
-  if (ordering == Ordering::kMinimumDegree) return best;
-  const double amd_operations = operations(n, rows, cols, best);
-  if (amd_operations < 1e6) return best;
-  std::vector<int> dissected = level_set_dissection(graph);
-  if (operations(n, rows, cols, dissected) < amd_operations) best.swap(dissected);
-  return best;
+  for (int i = 0; i < n; ++i) nstart[at(i) + 1] += nstart[at(i)];
+  neighbours.resize(at(nstart.back()));
+  {
+    std::vector<int> next_in(nstart.begin(), nstart.end() - 1);
+    for (Index e = 0; e < nnz; ++e) {
+      const int r = rows[e], c = cols[e];
+      if (values[e] == 0.0) continue;
+      if (zero[at(r)] && !zero[at(c)]) neighbours[at(next_in[at(r)]++)] = position[at(c)];
+      if (zero[at(c)] && !zero[at(r)]) neighbours[at(next_in[at(c)]++)] = position[at(r)];
+    }
+  }
+  Candidate result;
+  std::vector<int> guest(at(n), -1);  ///< by position: the zero row that moves after it
+  std::vector<char> taken(at(n), 0);  ///< by position
+  result.follows.assign(at(n), 0);
+  for (int k = 0; k < n; ++k) {
+    const int i = sequence[at(k)];
+    if (!zero[at(i)]) continue;
+    const auto begin = neighbours.begin() + nstart[at(i)],
+               end = neighbours.begin() + nstart[at(i) + 1];
+    std::sort(begin, end);
+    const auto free = std::find_if(begin, end, [&](int p) { return !taken[at(p)]; });
+    if (free == end) continue;
+    taken[at(*free)] = 1;
+    if (*free > k) {
+      guest[at(*free)] = i;
+      result.follows[at(i)] = 1;
+    }
+  }
+  result.sequence.reserve(at(n));
+  for (int k = 0; k < n; ++k) {
+    const int i = sequence[at(k)];
+    if (result.follows[at(i)]) continue;
+    result.sequence.push_back(i);
+    if (guest[at(k)] != -1) result.sequence.push_back(guest[at(k)]);
+  }
+  for (int k = 0; k < n; ++k) position[at(result.sequence[at(k)])] = k;
+  std::vector<int> lstart, lindex;
+  lower_by_columns(n, rows, cols, position, lstart, lindex);
+  elimination_tree(n, lstart, lindex, result.parent, result.below);
+  for (int c : result.below) result.operations += static_cast<double>(c) * c;
+  return result;
 }
 
-// Relaxed amalgamation (CHOLMOD's rule): merge a front into its parent while the merged front
-// stays small or its explicit zeros few; fewer, larger fronts run faster on dense kernels.
+// Relaxed amalgamation (CHOLMOD's rule, tighter): merge a front into its parent while the merged
+// front stays small or its explicit zeros few; fewer, larger fronts run faster on dense kernels.
+// CHOLMOD's own limits (4 columns always, 16 at 80 % zeros) made 10-15 % slower factorizations
+// of the OCP's matrices than these (robot A 0.22 -> 0.19 ms, two robots 3.0 -> 2.6 ms).
 bool worth_merging(int columns, double zero_fraction) {
-  return columns <= 4 || (columns <= 16 && zero_fraction < 0.8) ||
+  return columns <= 2 || (columns <= 16 && zero_fraction < 0.5) ||
          (columns <= 48 && zero_fraction < 0.1) || zero_fraction < 0.05;
 }
 
@@ -362,77 +445,41 @@ void SparseLdlt::order(const double* values) {
   for (int i = 0; i < n; ++i)
     zero[at(i)] = !(std::abs(diagonal[at(i)]) > pivot_tolerance * std::max(1.0, row_max[at(i)]));
 
-  std::vector<int> sequence = fill_reducing_order(n, rows_, cols_, ordering);
-  // Each zero-diagonal row needs a neighbour of nonzero diagonal of its own eliminated before it
-  // or with it, or it is a zero pivot (two rows sharing one neighbour are a singular pair once it
-  // is eliminated). In the ordering's order, each takes the first of its neighbours not yet
-  // taken; where that comes after the row, the row moves to just after it, and the two go to
-  // one front, where they make a 2x2 pivot. The fill stays as it was (eliminating the row first
-  // had joined its neighbours already), where ordering matched pairs as one node doubles it.
-  std::vector<int> position(at(n));
-  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
-  std::vector<int> nstart(at(n) + 1, 0), neighbours;  // of the zero rows: the others' positions
-  for (Index e = 0; e < nnz; ++e) {
-    const int r = rows_[e], c = cols_[e];
-    if (values[e] == 0.0) continue;  // a structural entry of zero value joins nothing
-    if (zero[at(r)] && !zero[at(c)]) ++nstart[at(r) + 1];
-    if (zero[at(c)] && !zero[at(r)]) ++nstart[at(c) + 1];
-  }
-  for (int i = 0; i < n; ++i) nstart[at(i) + 1] += nstart[at(i)];
-  neighbours.resize(at(nstart.back()));
-  {
-    std::vector<int> next_in(nstart.begin(), nstart.end() - 1);
-    for (Index e = 0; e < nnz; ++e) {
-      const int r = rows_[e], c = cols_[e];
-      if (values[e] == 0.0) continue;
-      if (zero[at(r)] && !zero[at(c)]) neighbours[at(next_in[at(r)]++)] = position[at(c)];
-      if (zero[at(c)] && !zero[at(r)]) neighbours[at(next_in[at(c)]++)] = position[at(r)];
+  // Approximate minimum degree and, where that leaves a factorization of more than ~10^6
+  // operations, nested dissection by level sets; the one of fewer operations. On the two
+  // robots' KKT matrices dissection takes a third of AMD's operations (METIS' nested
+  // dissection, measured against it, a quarter, but in 25 ms against 1); for one robot AMD is
+  // as good.
+  const Graph graph = symmetric_graph(n, rows_, cols_);
+  Candidate chosen;
+  if (ordering == Ordering::kNestedDissection) {
+    chosen = candidate(n, rows_, cols_, values, zero, level_set_dissection(graph));
+  } else {
+    Permutation permutation;
+    amd(graph, permutation);
+    chosen =
+        candidate(n, rows_, cols_, values, zero,
+                  std::vector<int>(permutation.indices().data(), permutation.indices().data() + n));
+    if (ordering == Ordering::kFewerOperations && chosen.operations >= 1e6) {
+      Candidate dissected = candidate(n, rows_, cols_, values, zero, level_set_dissection(graph));
+      if (dissected.operations < chosen.operations) chosen = std::move(dissected);
     }
   }
-  std::vector<int> guest(at(n), -1);    ///< by position: the zero row that moves after it
-  std::vector<char> taken(at(n), 0);    ///< by position
-  std::vector<char> follows(at(n), 0);  ///< by original index: merged with the row before it
-  for (int k = 0; k < n; ++k) {
-    const int i = sequence[at(k)];
-    if (!zero[at(i)]) continue;
-    const auto begin = neighbours.begin() + nstart[at(i)],
-               end = neighbours.begin() + nstart[at(i) + 1];
-    std::sort(begin, end);
-    const auto free = std::find_if(begin, end, [&](int p) { return !taken[at(p)]; });
-    if (free == end) continue;
-    taken[at(*free)] = 1;
-    if (*free > k) {
-      guest[at(*free)] = i;
-      follows[at(i)] = 1;
-    }
-  }
-  std::vector<int> moved;
-  moved.reserve(at(n));
-  for (int k = 0; k < n; ++k) {
-    const int i = sequence[at(k)];
-    if (follows[at(i)]) continue;
-    moved.push_back(i);
-    if (guest[at(k)] != -1) moved.push_back(guest[at(k)]);
-  }
-  sequence.swap(moved);
+  const std::vector<char>& follows = chosen.follows;
 
   // Postorder the elimination tree (children in ascending order, so that a row and the one it
-  // follows, a child and its parent at consecutive positions, stay consecutive), then the tree
-  // again in that order.
-  for (int k = 0; k < n; ++k) position[at(sequence[at(k)])] = k;
-  std::vector<int> lstart, lindex, parent, below;
-  lower_by_columns(n, rows_, cols_, position, lstart, lindex);
-  elimination_tree(n, lstart, lindex, parent, below);
+  // follows, a child and its parent at consecutive positions, stay consecutive). A postorder is
+  // a topological order of the tree: the tree and the column counts are the same, relabelled.
   std::vector<int> head(at(n), -1), next(at(n), -1), post;
   post.reserve(at(n));
   for (int j = n - 1; j >= 0; --j)
-    if (parent[at(j)] != -1) {
-      next[at(j)] = head[at(parent[at(j)])];
-      head[at(parent[at(j)])] = j;
+    if (chosen.parent[at(j)] != -1) {
+      next[at(j)] = head[at(chosen.parent[at(j)])];
+      head[at(chosen.parent[at(j)])] = j;
     }
   std::vector<int> dfs;
   for (int root = 0; root < n; ++root) {
-    if (parent[at(root)] != -1) continue;
+    if (chosen.parent[at(root)] != -1) continue;
     dfs.push_back(root);
     while (!dfs.empty()) {
       const int j = dfs.back();
@@ -446,11 +493,20 @@ void SparseLdlt::order(const double* values) {
       }
     }
   }
+  std::vector<int> position(at(n)), renumbered(at(n));
   order_.resize(at(n));
-  for (int k = 0; k < n; ++k) order_[at(k)] = sequence[at(post[at(k)])];
+  for (int k = 0; k < n; ++k) {
+    order_[at(k)] = chosen.sequence[at(post[at(k)])];
+    renumbered[at(post[at(k)])] = k;
+  }
   for (int k = 0; k < n; ++k) position[at(order_[at(k)])] = k;
+  std::vector<int> parent(at(n)), below(at(n)), lstart, lindex;
+  for (int k = 0; k < n; ++k) {
+    const int p = chosen.parent[at(post[at(k)])];
+    parent[at(k)] = p == -1 ? -1 : renumbered[at(p)];
+    below[at(k)] = chosen.below[at(post[at(k)])];
+  }
   lower_by_columns(n, rows_, cols_, position, lstart, lindex);
-  elimination_tree(n, lstart, lindex, parent, below);
 
   // Fronts: fundamental supernodes (a column whose parent is the next and has its structure),
   // each moved row kept with the one it follows, then relaxed amalgamation along the chains.
@@ -586,13 +642,13 @@ Inertia SparseLdlt::factor(const double* values) {
   if (!ordered_) order(values);
   Inertia inertia;
   const Index nnz = rows_.size();
-  std::copy(values, values + nnz, values_.begin());
   std::fill(lx_.begin(), lx_.end(), 0.0);
-  for (Index e = 0; e < nnz; ++e) lx_[static_cast<Index>(target_[e])] += values[e];
-  // The pivots' scale: each row's largest entry.
+  // The entries to their fronts, and the pivots' scale: each row's largest entry.
   std::fill(tolerance_.begin(), tolerance_.end(), 0.0);
   for (Index e = 0; e < nnz; ++e) {
-    const double a = std::abs(values[e]);
+    const double v = values[e], a = std::abs(v);
+    values_[e] = v;
+    lx_[static_cast<Index>(target_[e])] += v;
     tolerance_[at(rows_[e])] = std::max(tolerance_[at(rows_[e])], a);
     tolerance_[at(cols_[e])] = std::max(tolerance_[at(cols_[e])], a);
   }
@@ -817,11 +873,21 @@ void SparseLdlt::solve_ordered(std::vector<double>& x) const {
     for (int j = 0; j < columns; ++j)
       for (int i = j + 1; i < columns; ++i)
         g[i] -= panel[at(j) * at(static_cast<int>(height)) + at(i)] * g[j];
-    if (rows > 0) {
-      Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> l21(panel + columns, rows, columns,
-                                                                     Eigen::OuterStride<>(height));
-      Eigen::Map<Eigen::VectorXd> t(g + columns, rows);
-      t.noalias() = l21 * Eigen::Map<const Eigen::VectorXd>(g, columns);
+    if (rows > 0) {  // x(below) -= L21 g
+      double* t = g + columns;
+      if (rows * columns > kShortProduct) {
+        Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> l21(
+            panel + columns, rows, columns, Eigen::OuterStride<>(height));
+        Eigen::Map<Eigen::VectorXd>(t, rows).noalias() =
+            l21 * Eigen::Map<const Eigen::VectorXd>(g, columns);
+      } else {
+        std::fill(t, t + rows, 0.0);
+        for (int j = 0; j < columns; ++j) {
+          const double* l = panel + at(j) * at(static_cast<int>(height)) + columns;
+          const double gj = g[j];
+          for (int i = 0; i < rows; ++i) t[i] += l[i] * gj;
+        }
+      }
       for (int i = 0; i < rows; ++i) x[at(below_rows_[at(start + i)])] -= t[i];
     }
     for (int j = 0; j < columns; ++j) {
@@ -844,12 +910,22 @@ void SparseLdlt::solve_ordered(std::vector<double>& x) const {
     const long height = columns + rows;
     const double* panel = lx_.data() + panel_[at(s)];
     for (int i = 0; i < columns; ++i) g[i] = x[at(begin + pivot_[at(begin + i)])];
-    if (rows > 0) {
-      Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> l21(panel + columns, rows, columns,
-                                                                     Eigen::OuterStride<>(height));
-      Eigen::Map<Eigen::VectorXd> t(g + columns, rows);
+    if (rows > 0) {  // g -= L21^T x(below)
+      double* t = g + columns;
       for (int i = 0; i < rows; ++i) t[i] = x[at(below_rows_[at(start + i)])];
-      Eigen::Map<Eigen::VectorXd>(g, columns).noalias() -= l21.transpose() * t;
+      if (rows * columns > kShortProduct) {
+        Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> l21(
+            panel + columns, rows, columns, Eigen::OuterStride<>(height));
+        Eigen::Map<Eigen::VectorXd>(g, columns).noalias() -=
+            l21.transpose() * Eigen::Map<const Eigen::VectorXd>(t, rows);
+      } else {
+        for (int j = 0; j < columns; ++j) {
+          const double* l = panel + at(j) * at(static_cast<int>(height)) + columns;
+          double sum = 0.0;
+          for (int i = 0; i < rows; ++i) sum += l[i] * t[i];
+          g[j] -= sum;
+        }
+      }
     }
     for (int j = columns - 1; j >= 0; --j)
       for (int i = j + 1; i < columns; ++i)

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <iterator>
 #include <limits>
 #include <sstream>
@@ -230,7 +231,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     for (int k = 1; k <= K_; ++k) {
       if (!set_knot(x, k)) break;
       for (size_t p = 0; p < pairs_.size(); ++p)
-        if (distance(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
+        if (separation(pairs_[p]) < threshold) rows.push_back({k, static_cast<int>(p)});
       // ---- obstacles: the boxes within the same distance beyond obstacle_margin ----
       for (size_t s = 0; s < obstacle_spheres_.size(); ++s) {
         const ObstacleSphere& o = obstacle_spheres_[s];
@@ -631,7 +632,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
         for (int i = 0; i < l.rows; ++i) g[link_row(k, l) + i] = l.value[i];
       }
     }
-    if (!for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = distance(p); }))
+    if (!for_each_collision_pair(x, [&](int row, const Pair& p) { g[row] = separation(p); }))
       return false;
     return for_each_obstacle_row(
         x, [&](int row, const ObstacleRow& o) { g[row] = obstacle_distance(o); });
@@ -862,7 +863,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::string start_collision(const Number* x) {
     if (!set_knot(x, 0)) return "the start is not finite";
     for (const Pair& p : pairs_) {
-      const double d = distance(p);
+      const double d = separation(p);
       if (d >= settings_.collision_margin - settings_.start_overlap - 1e-9) continue;
       std::ostringstream s;
       s << "the start is in collision: robot '" << robots_[static_cast<size_t>(p.ra)].robot->name
@@ -1045,6 +1046,12 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
            (ua.squaredNorm() + 4.0 * um.squaredNorm() + ub.squaredNorm()) / 6.0;
   }
 
+  // Distance of a pair with the robots placed at the current knot, without its gradient.
+  double separation(const Pair& p) const {
+    const auto ra = static_cast<size_t>(p.ra), rb = static_cast<size_t>(p.rb);
+    return dynamics::sphere_distance(*robots_[ra].robot->model, ws_[ra], p.a,
+                                     *robots_[rb].robot->model, ws_[rb], p.b);
+  }
   // Distance of a pair with the robots placed at the current knot; gradients into gradient_.
   double distance(const Pair& p) {
     const auto ra = static_cast<size_t>(p.ra), rb = static_cast<size_t>(p.rb);
@@ -2052,6 +2059,13 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
 void keep_solver_memory_on_heap() {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // Fault the heap in now, a byte a page: freed below the trim threshold, it stays the
+  // process's, and the solves' allocations then take pages already mapped.
+  constexpr std::size_t kHeap = 32u << 20;
+  if (auto* block = static_cast<volatile char*>(std::malloc(kHeap))) {
+    for (std::size_t i = 0; i < kHeap; i += 4096) block[i] = 0;
+    std::free(const_cast<char*>(block));
+  }
 }
 
 OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings) {

@@ -40,6 +40,7 @@ TEST_P(Collision, DistanceGradientAndHessian) {
     const Eigen::Vector3d ca = sphere_center(*model, ws, pair.a());
     const Eigen::Vector3d cb = sphere_center(*model, ws, pair.b());
     EXPECT_NEAR(d, (ca - cb).norm() - 0.25, 1e-14);
+    EXPECT_NEAR(sphere_distance(*model, ws, pair.a(), *model, ws, pair.b()), d, 1e-14);
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n), fdH(n, n);
     add_sphere_distance_hessian(*model, ws, pair.a(), pair.b(), 2.0, H);
     for (int j = 0; j < n; ++j) {
@@ -72,7 +73,8 @@ TEST(Collision, InterRobotGradients) {
   qb[0] += 2.0;  // robot B stands 2 m further along x
   forward_kinematics(*ma, wa, qa);
   forward_kinematics(*mb, wb, qb);
-  sphere_distance(*ma, wa, pa.a(), *mb, wb, pb.a(), ga, gb);
+  EXPECT_NEAR(sphere_distance(*ma, wa, pa.a(), *mb, wb, pb.a()),
+              sphere_distance(*ma, wa, pa.a(), *mb, wb, pb.a(), ga, gb), 1e-14);
   auto distance = [&](const Eigen::VectorXd& xa, const Eigen::VectorXd& xb) {
     forward_kinematics(*ma, wa, xa);
     forward_kinematics(*mb, wb, xb);

@@ -18,6 +18,17 @@ add_test(NAME planner.cli_solve_json
   COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_json.py $<TARGET_FILE:tandem>
     ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/point_to_point.json)
+# --repeat: the median of that many solves from scratch, and a count below 1 refused.
+add_test(NAME planner.cli_solve_repeat
+  COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
+    --repeat 3)
+set_tests_properties(planner.cli_solve_repeat PROPERTIES
+  PASS_REGULAR_EXPRESSION "solved.*the median of 3 solves.*verification")
+add_test(NAME planner.cli_solve_repeat_refused
+  COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
+    --repeat none)
+set_tests_properties(planner.cli_solve_repeat_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "--repeat needs a count of at least 1, not 'none'")
 add_test(NAME planner.cli_solve_two_robots
   COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml)
 set_tests_properties(planner.cli_solve_two_robots PROPERTIES

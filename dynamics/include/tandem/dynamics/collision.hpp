@@ -39,6 +39,12 @@ struct SphereRef {
 /// World position of a sphere's centre. Needs forward_kinematics.
 Eigen::Vector3d sphere_center(const Model& model, const Workspace& ws, const SphereRef& s);
 
+/// Signed distance between the surfaces of two spheres, m (negative: overlap), without its
+/// gradient: what screening needs. a and b may be of one robot (its model and workspace given
+/// twice) or of two; each workspace needs forward_kinematics of its own model.
+double sphere_distance(const Model& model_a, const Workspace& ws_a, const SphereRef& a,
+                       const Model& model_b, const Workspace& ws_b, const SphereRef& b);
+
 /// Signed distance between the surfaces of two spheres of one robot, m (negative: overlap), and
 /// its gradient with respect to q (size nv): n^T (Jp_a - Jp_b), n the unit vector from b to a.
 /// Uses ws.Jp_a, ws.Jp_b. Needs forward_kinematics.

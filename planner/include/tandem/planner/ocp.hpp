@@ -230,7 +230,11 @@ OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings = {
 /// Tunes glibc's allocator for a process that solves: MUMPS allocates and frees its work arrays
 /// at every factorization; above the mmap threshold each one is mapped fresh and faulted in page
 /// by page. Keeping them on the heap measured 63k -> 5k page faults and 8 % less CPU on the
-/// cooperative panel solve. Call it once, at the start of main.
+/// cooperative panel solve. It also faults in 32 MB of heap up front (the real-time practice of
+/// prefaulting), so that the first solve of the process takes no page faults of its own data:
+/// robot A's point-to-point 526 -> ~95 (the rest: code pages), its solve 14.1 -> 12.9 ms
+/// (medians of 20 fresh processes); the cooperative panel's 2692 -> ~75. Call it once, at the
+/// start of main.
 void keep_solver_memory_on_heap();
 
 /// One problem solved again and again as its robots move: the receding-horizon use of the OCP
