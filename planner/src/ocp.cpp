@@ -1859,6 +1859,12 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
   // Multiple shooting is quasi-Newton too (shooting_nlp.cpp).
   const bool quasi_newton = !exact || settings.transcription == Transcription::kMultipleShooting;
+  // Multiple shooting's limited-memory Hessian can stall on a plateau just above tol: Table I's
+  // SA+INT+J1 target 5 sat at dual infeasibility 3.8e-6 (tol 1e-6) with the objective moving by
+  // 1e-8 per 200 iterations until max_iter 3000. Ten times tol, held for Ipopt's 15 acceptable
+  // iterations, ends it there (55 iterations, the same t_opt); the other nine are unchanged.
+  if (settings.transcription == Transcription::kMultipleShooting)
+    app->Options()->SetNumericValue("acceptable_tol", 10.0 * settings.tolerance);
   const bool ldlt = settings.linear_solver == LinearSolver::kLdlt ||
                     (settings.linear_solver == LinearSolver::kAuto && !quasi_newton);
   app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
