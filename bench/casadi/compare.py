@@ -7,7 +7,7 @@ Usage (the project's venv has casadi 3.8.2, see scripts/requirements-test.txt):
     # run tandem on scenarios first, then CasADi on its exports
     python bench/casadi/compare.py --tandem build/release/apps/tandem \\
         config/scenarios/robot_a_point_to_point.yaml [MORE.yaml ...]
-    options: --repeat R (median of R solves per side, each in one process),
+    options: --repeat R (R rounds of 3 solves per side, taking turns; medians),
              --default-mu (also solve with Ipopt's default mu_init 0.1),
              --max-rel-diff X (exit 1 when |t_opt difference| / t_opt(Tandem) > X)
 
@@ -15,10 +15,11 @@ What it measures, one thread on both sides (OPENBLAS_NUM_THREADS=OMP_NUM_THREADS
 tandem it runs): Tandem's solve time is the JSON's result.solve_time (C++ steady clock around its
 Ipopt solves, all screening rounds); CasADi's is Ipopt's wall time inside the nlpsol call
 (solver.stats()["t_wall_total"]) and, of that, the share spent evaluating CasADi's functions
-(the t_wall_nlp_* entries). Both exclude building the NLP. With --repeat R, both sides solve R
-times in one process and report the median: CasADi calls its nlpsol R times, `tandem solve
---repeat R` solves R times from scratch (solver, NLP, guess); either's first solve pays the
-process's cold caches and page faults, which the median leaves out on both sides. It prints
+(the t_wall_nlp_* entries). Both exclude building the NLP. Each side solves in rounds of 3:
+CasADi calls its nlpsol 3 times, one `tandem solve --repeat 3` process solves 3 times from
+scratch (solver, NLP, guess); a round's figure is its median (either side's first solve pays
+cold caches and page faults, which the median leaves out on both). With --repeat R the sides
+take R rounds in turn and each side's figure is the median of its rounds. It prints
 both times, iteration counts and t_opt, the relative t_opt difference and the ratio CasADi /
 Tandem (Tandem's speed-up), as a markdown table with means for several problems. "TANDEM WORSE"
 flags a Tandem t_opt more than 0.5 % above CasADi's (a worse local optimum, or a constraint
@@ -60,7 +61,9 @@ import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 import xml.etree.ElementTree as ET  # noqa: E402
+from collections.abc import Callable  # noqa: E402
 from dataclasses import dataclass, field  # noqa: E402
+from functools import partial  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import casadi as ca  # noqa: E402
@@ -368,22 +371,37 @@ class Solve:
     t_opt: float
 
 
-def solve(problem: Problem, mu_init: float, repeat: int) -> Solve:
+# Solves per side in each round (--repeat R rounds): both sides' figures are medians of their
+# rounds' medians, the rounds taking turns, so that a slow spell of the machine (seconds long
+# here, a Tandem round is ~1 s at most) falls on both sides alike.
+SOLVES_PER_ROUND = 3
+
+
+def solve(problem: Problem, mu_init: float, rounds: int,
+          tandem_round: Callable[[], float] | None = None) -> tuple[Solve, list[float]]:
+    """CasADi's solves, SOLVES_PER_ROUND a round; with tandem_round, a Tandem round (its median
+    solve time) before each CasADi round after the first. Returns CasADi's figures and the
+    Tandem rounds' times."""
     opts = {"ipopt.tol": problem.tolerance, "ipopt.mu_init": mu_init, "ipopt.max_iter": 500,
             "ipopt.hessian_approximation": "exact", "ipopt.linear_solver": "mumps",
             "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, "record_time": True}
     solver = ca.nlpsol("casadi", "ipopt", problem.nlp, opts)
-    runs = []
-    for _ in range(repeat):
-        x = solver(x0=problem.x0, lbx=problem.lbx, ubx=problem.ubx, lbg=problem.lbg,
-                   ubg=problem.ubg)["x"]
-        st = solver.stats()
-        evaluation = sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
-        runs.append((st["t_wall_total"], evaluation / st["t_wall_total"]))
-    seconds = statistics.median(r[0] for r in runs)
-    share = statistics.median(r[1] for r in runs)
+    medians, shares, tandem_times = [], [], []
+    for r in range(rounds):
+        if tandem_round is not None and r > 0:
+            tandem_times.append(tandem_round())
+        runs = []
+        for _ in range(SOLVES_PER_ROUND):
+            x = solver(x0=problem.x0, lbx=problem.lbx, ubx=problem.ubx, lbg=problem.lbg,
+                       ubg=problem.ubg)["x"]
+            st = solver.stats()
+            evaluation = sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
+            runs.append((st["t_wall_total"], evaluation / st["t_wall_total"]))
+        medians.append(statistics.median(t for t, _ in runs))
+        shares.append(statistics.median(e for _, e in runs))
     t_opt = float(ca.sum1(x[-problem.phases:]))
-    return Solve(seconds, share, st["iter_count"], st["return_status"], t_opt)
+    return (Solve(statistics.median(medians), statistics.median(shares), st["iter_count"],
+                  st["return_status"], t_opt), tandem_times)
 
 
 def check_kinematics(problem: Problem) -> str:
@@ -403,15 +421,16 @@ def check_kinematics(problem: Problem) -> str:
             f"{max(violation, 0.0):.1e}")
 
 
-def run_tandem(binary: str, scenario: str, out_dir: Path, repeat: int) -> Path:
-    out = out_dir / (Path(scenario).stem + ".json")
-    # One process solving `repeat` times from scratch; the JSON's solve_time is their median.
+def run_tandem(binary: str, scenario: str, out: Path) -> float:
+    """One Tandem round: a process solving SOLVES_PER_ROUND times from scratch, its JSON (whose
+    solve_time is their median) written to out; that median."""
+    out.unlink(missing_ok=True)
     # Exit status 1 is an unsolved problem, which build() reports from the JSON.
-    run = subprocess.run([binary, "solve", scenario, "--json", str(out), "--repeat", str(repeat)],
-                         capture_output=True, text=True)
+    run = subprocess.run([binary, "solve", scenario, "--json", str(out), "--repeat",
+                          str(SOLVES_PER_ROUND)], capture_output=True, text=True)
     if not out.exists():
         raise CompareError(f"{scenario}: tandem wrote no JSON ({run.stderr.strip()})")
-    return out
+    return json.loads(out.read_text())["result"]["solve_time"]
 
 
 def machine() -> str:
@@ -448,11 +467,17 @@ class Row:
         return self.casadi.seconds / self.tandem["solve_time"]
 
 
-def compare(json_file: Path, repeat: int, default_mu: bool, max_rel_diff: float | None) -> Row:
+def compare(json_file: Path, repeat: int, default_mu: bool, max_rel_diff: float | None,
+            tandem_round: Callable[[], float] | None = None) -> Row:
+    """CasADi on json_file's problem; with tandem_round, Tandem's rounds taking turns with
+    CasADi's (json_file's own solve_time is the first)."""
     problem = build(json_file)
     print(f"{problem.name}: {check_kinematics(problem)}", flush=True)
-    casadi = solve(problem, 1e-3, repeat)
-    default = solve(problem, 0.1, repeat) if default_mu else None
+    casadi, tandem_times = solve(problem, 1e-3, repeat, tandem_round)
+    if tandem_times:
+        problem.tandem["solve_time"] = statistics.median(
+            [problem.tandem["solve_time"]] + tandem_times)
+    default = solve(problem, 0.1, repeat)[0] if default_mu else None
     row = Row(problem, casadi, default)
     if casadi.status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
         row.notes.append(f"CasADi: {casadi.status}")
@@ -510,7 +535,8 @@ def main() -> int:
     parser.add_argument("files", nargs="+", help="JSON files, or scenario YAML files with --tandem")
     parser.add_argument("--tandem", metavar="BINARY",
                         help="run `BINARY solve` on each scenario first")
-    parser.add_argument("--repeat", type=int, default=1, help="median of this many solves per side")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help=f"rounds of {SOLVES_PER_ROUND} solves per side, taking turns")
     parser.add_argument("--default-mu", action="store_true",
                         help="also solve with Ipopt's default mu_init (0.1)")
     parser.add_argument("--max-rel-diff", type=float,
@@ -522,9 +548,15 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.files:
             try:
-                json_file = run_tandem(args.tandem, name, Path(tmp), args.repeat) \
-                    if args.tandem else Path(name)
-                rows.append(compare(json_file, args.repeat, args.default_mu, args.max_rel_diff))
+                tandem_round = None
+                json_file = Path(name)
+                if args.tandem:
+                    json_file = Path(tmp) / (Path(name).stem + ".json")
+                    run_tandem(args.tandem, name, json_file)
+                    again = Path(tmp) / "round.json"
+                    tandem_round = partial(run_tandem, args.tandem, name, again)
+                rows.append(compare(json_file, args.repeat, args.default_mu, args.max_rel_diff,
+                                    tandem_round))
             except CompareError as e:
                 print(f"error: {e}", file=sys.stderr)
                 return 2
