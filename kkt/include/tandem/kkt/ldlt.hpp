@@ -3,11 +3,11 @@
 // systems of Ipopt's interior point (10^3-10^4 rows), where MUMPS spends most of each iteration
 // on its own overhead (robot A: ~2.5 ms of an iteration's 3 ms).
 //
-// Supernodal and multifrontal: columns with the same structure below the diagonal (relaxed:
-// CHOLMOD's amalgamation rule) are factorized together as one dense front, by a triangular solve
-// and a lower-triangular product (BLAS for the large ones), and each front passes its Schur
-// complement to its parent's. Ordered by AMD, or for the larger matrices by nested dissection
-// (ldlt.cpp says how), whichever needs fewer operations.
+// Supernodal and multifrontal: columns with the same structure below the diagonal (relaxed by
+// an amalgamation rule like CHOLMOD's) are factorized together as one dense front, by a
+// triangular solve and a lower-triangular product (BLAS for the large ones), and each front
+// passes its Schur complement to its parent's. Ordered by AMD, or for the larger matrices by
+// nested dissection (ldlt.cpp says how), whichever needs fewer operations.
 //
 // Pivoting, as Pardiso's: 1x1 and 2x2 Bunch-Kaufman pivots within a front's own columns, and a
 // static perturbation where no pivot there is large enough (smaller than `pivot_tolerance` times

@@ -142,8 +142,8 @@ struct OcpSettings {
   int mumps_pivot_order = 6;
   /// Tandem's LDL^T (supernodal, Bunch-Kaufman pivots within its fronts, nested dissection for
   /// the larger matrices) against MUMPS on the same problems, Release, one thread: robot A's
-  /// point-to-point solve 44 -> 15 ms, waypoints 159 -> 45, two robots 280 -> 100-110, the panel
-  /// 570 -> 230-290 ms (bench/README.md has the runs). With the quasi-Newton Hessian (always with
+  /// point-to-point solve 44 -> 11 ms, waypoints 159 -> 37, two robots 280 -> 73, the panel
+  /// 570 -> 190 ms (bench/README.md has the runs). With the quasi-Newton Hessian (always with
   /// FD and multiple shooting) it was 10-40 % faster too, but robot A's FD reach hit the
   /// iteration limit after a change of rounding in the factorization (MUMPS's threshold pivoting
   /// converges there): kAuto keeps MUMPS for those.
