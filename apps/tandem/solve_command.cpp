@@ -32,6 +32,8 @@ const char* status_name(planner::OcpStatus s) {
       return "invalid start";
     case planner::OcpStatus::kSolverFailed:
       return "solver failed";
+    case planner::OcpStatus::kNotVerified:
+      return "not verified";
   }
   return "?";
 }

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iterator>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 #include "nlp_shared.hpp"
@@ -51,20 +52,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
  public:
   /// q_goal[r][w]: robot r's configuration at waypoint w (inverse kinematics), for the guess.
   /// tracked[r]: robot r's knot positions when it holds a workpiece (else empty), for the guess.
-  /// The first phase has first_intervals intervals (a re-solve's, what remains of it), the
-  /// others settings.intervals.
+  /// intervals[p]: phase p's intervals (a re-solve's first phase has what remains of it, a
+  /// refined grid more than settings.intervals).
   IntTrapezoidalNlp(const OcpProblem& problem, const OcpSettings& settings,
                     const std::vector<std::vector<Eigen::VectorXd>>& q_goal,
-                    std::vector<Eigen::MatrixXd> tracked, int first_intervals)
+                    std::vector<Eigen::MatrixXd> tracked, const std::vector<int>& intervals)
       : robots_(problem.robots),
         settings_(settings),
         q_goal_(q_goal),
         tracked_(std::move(tracked)),
         P_(static_cast<int>(q_goal.front().size())),
-        K_(first_intervals + (P_ - 1) * settings.intervals) {
+        K_(std::accumulate(intervals.begin(), intervals.end(), 0)) {
     phase_knot_.push_back(0);
     for (int p = 0; p < P_; ++p)
-      phase_knot_.push_back(phase_knot_.back() + (p == 0 ? first_intervals : settings.intervals));
+      phase_knot_.push_back(phase_knot_.back() + intervals[static_cast<size_t>(p)]);
     for (int p = 0; p < P_; ++p)
       for (int k = phase_knot_[static_cast<size_t>(p)]; k < phase_knot_[static_cast<size_t>(p) + 1];
            ++k)
@@ -187,6 +188,10 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Number> x_start;     ///< where the next solve starts (the guess if empty)
   /// Ipopt stops at the first iteration after this time.
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  /// Ipopt stops when the optimality error has not halved in this many iterations (0: never),
+  /// and says so here.
+  int stall_window = 0;
+  bool stalled = false;
 
   /// A collision constraint: sphere pair p (index into the candidate pairs) at knot k.
   struct CollisionRow {
@@ -212,6 +217,11 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
 
   const std::vector<CollisionRow>& active() const { return active_; }
   int first_intervals() const { return phase_knot_[1]; }
+  std::vector<int> phase_intervals() const {
+    std::vector<int> n;
+    for (int p = 0; p < P_; ++p) n.push_back(intervals(p));
+    return n;
+  }
   /// Robot r's configuration at each waypoint, from inverse kinematics.
   const std::vector<std::vector<Eigen::VectorXd>>& q_goal() const { return q_goal_; }
   /// Puts the problem's starts into knot 0 of x_start.
@@ -290,11 +300,15 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   }
 
   /// The next solve starts from snapshot s, `elapsed` s into it, its first `dropped` phases done
-  /// (this NLP has the others, the same robots and N): the first remaining phase is squeezed
+  /// (this NLP has the others and the same robots): the first remaining phase is squeezed
   /// into what remains of it, the others keep their times. Primal values are the snapshot's
   /// interpolant at the old times of the new knots, multipliers those of the nearest old knot
-  /// or interval. Returns the collision rows so carried over; the caller activates them.
-  std::vector<CollisionRow> shift_from(const Snapshot& s, double elapsed, int dropped) {
+  /// or interval. `refine`: this NLP is the snapshot's problem on a finer grid (elapsed 0, none
+  /// dropped): the multipliers of per-knot rows and bounds, a quadrature's weights of the
+  /// continuous multipliers, shrink with the intervals, and the first control is not held.
+  /// Returns the collision rows so carried over; the caller activates them.
+  std::vector<CollisionRow> shift_from(const Snapshot& s, double elapsed, int dropped,
+                                       bool refine = false) {
     const Eigen::VectorXd& T = s.trajectory.times;
     const std::vector<int>& opk = s.phase_knot;
     auto old_time = [&](int k) {
@@ -315,11 +329,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     z_L_start_.assign(static_cast<size_t>(n_), 0.0);
     z_U_start_.assign(static_cast<size_t>(n_), 0.0);
     lambda_start_.assign(static_cast<size_t>(collision_row0_), 0.0);
+    // The new intervals against the old ones around a time: 1 for a shift, < 1 refining.
+    auto ratio = [&](int k, double t) {
+      if (!refine) return 1.0;
+      const int p = k == K_ ? P_ - 1 : interval_phase_[static_cast<size_t>(k)];
+      const int i = interval(t);
+      return (T[opk[static_cast<size_t>(p) + 1]] - T[opk[static_cast<size_t>(p)]]) / intervals(p) /
+             (T[i + 1] - T[i]);
+    };
     Eigen::VectorXd q, qd, qdd;
     for (int k = 0; k <= K_; ++k) {
       const double t = old_time(k);
       const int i = interval(t);
       const double f = std::clamp((t - T[i]) / (T[i + 1] - T[i]), 0.0, 1.0);
+      const double weight = ratio(k, t);
       for (size_t r = 0; r < robots_.size(); ++r) {
         interpolate(s.trajectory, r, t, q, qd, qdd);
         const Eigen::MatrixXd& u = s.trajectory.u[r];
@@ -333,9 +356,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       const int kk = nearest(t);
       for (int v = 0; v < block_; ++v) {
         z_L_start_[static_cast<size_t>(k * block_ + v)] =
-            s.z_L[static_cast<size_t>(kk * block_ + v)];
+            weight * s.z_L[static_cast<size_t>(kk * block_ + v)];
         z_U_start_[static_cast<size_t>(k * block_ + v)] =
-            s.z_U[static_cast<size_t>(kk * block_ + v)];
+            weight * s.z_U[static_cast<size_t>(kk * block_ + v)];
       }
     }
     const int old_h0 = (s.K + 1) * block_;
@@ -351,7 +374,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     // The rows keeping a phase's intervals equal: the first phase's are its last ones. Their
     // multipliers telescope along the phase (the stationarity of h_k is
     // df/dh_k + lambda_k - lambda_(k-1) = 0): cut after j intervals, the chain restarts at 0.
-    for (int p = 0; p < P_; ++p) {
+    for (int p = 0; p < P_ && !refine; ++p) {  // refining: they start at 0
       const size_t op = static_cast<size_t>(p + dropped);
       const int j = opk[op + 1] - opk[op] - intervals(p);
       const int row0 = s.K * 2 * nt_ + opk[op] - static_cast<int>(op);
@@ -370,18 +393,24 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     std::vector<CollisionRow> rows;
     warm_row_lambda_.clear();
     for (int k = 1; k <= K_; ++k) {
-      const int kk = std::max(1, nearest(old_time(k)));
+      const double t = old_time(k);
+      const int kk = std::max(1, nearest(t));
+      const double weight = ratio(k, t);
       for (int i = 0; i < link_rows_; ++i)
         lambda_start_[static_cast<size_t>(grasp_row0_ + (k - 1) * link_rows_ + i)] =
-            s.lambda[static_cast<size_t>(s.grasp_row0 + (kk - 1) * link_rows_ + i)];
+            weight * s.lambda[static_cast<size_t>(s.grasp_row0 + (kk - 1) * link_rows_ + i)];
       const auto first = std::lower_bound(s.active.begin(), s.active.end(), CollisionRow{kk, 0});
       for (auto o = first; o != s.active.end() && o->knot == kk; ++o) {
         rows.push_back({k, o->pair});
         warm_row_lambda_.push_back(
-            s.lambda[static_cast<size_t>(s.collision_row0 + (o - s.active.begin()))]);
+            weight * s.lambda[static_cast<size_t>(s.collision_row0 + (o - s.active.begin()))]);
       }
     }
     warm_rows_ = rows;
+    if (refine) {
+      start_u_.clear();
+      return rows;
+    }
     start_u_.assign(x_start.begin() + 2 * nt_, x_start.begin() + 3 * nt_);
     for (size_t r = 0; r < robots_.size(); ++r)
       for (int j = 0; j < robots_[r].robot->model->nv(); ++j) {
@@ -795,10 +824,20 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number,
-                             Number, Number, Number, Index, const Ipopt::IpoptData*,
-                             Ipopt::IpoptCalculatedQuantities*) override {
-    return std::chrono::steady_clock::now() < deadline;
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iteration, Number, Number inf_pr,
+                             Number inf_du, Number mu, Number, Number, Number, Number, Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    // A stall: the optimality error max(inf_pr, inf_du, mu) has not halved in stall_window
+    // iterations (Tandem's LDL^T ran 500 and 3000 iterations next to a cooperative optimum
+    // where MUMPS converged in 30).
+    const double error = std::max({inf_pr, inf_du, mu});
+    if (iteration == 0 || error < 0.5 * best_error_) {
+      best_error_ = error;
+      best_iteration_ = iteration;
+    }
+    stalled = stall_window > 0 && iteration - best_iteration_ >= stall_window;
+    return !stalled;
   }
 
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
@@ -1430,6 +1469,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   /// Re-solves: the controls at knot 0, fixed, and the price of the first phase's time.
   std::vector<Number> start_u_;
   double time_price_ = 0.0;
+  double best_error_ = 0.0;  ///< the stall watch: the least optimality error so far, and when
+  Index best_iteration_ = 0;
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h
   std::vector<Eigen::MatrixXd> coupling_hessian_;  ///< per pair of robots, scratch of eval_h
   std::vector<Eigen::VectorXd> gradient_;          ///< per robot, scratch
@@ -1555,6 +1596,65 @@ IkOptions guess_ik_options(const description::RobotDescription& robot) {
   IkOptions o;
   o.joint_weights = robot.acceleration_limits.cwiseInverse();
   return o;
+}
+
+// q with each joint that turns a full circle or more within its limits moved by whole turns as
+// near to `reference` as the limits allow: a goal's configuration is then the one of least
+// motion, and robots do not wind up towards their limits goal after goal.
+Eigen::VectorXd nearest_turns(const dynamics::Model& model, Eigen::VectorXd q,
+                              const Eigen::VectorXd& reference) {
+  for (int j = 0; j < model.nv(); ++j) {
+    const auto& joint = model.joint(j);
+    if (joint.type != dynamics::JointType::kRevolute ||
+        !(joint.continuous || joint.upper - joint.lower >= 2.0 * M_PI))
+      continue;
+    const double turns = std::round((reference[j] - q[j]) / (2.0 * M_PI));
+    for (double k : {turns, turns - 1.0, turns + 1.0}) {
+      const double v = q[j] + 2.0 * M_PI * k;
+      if (v >= joint.lower && v <= joint.upper &&
+          std::abs(v - reference[j]) < std::abs(q[j] - reference[j]) + 1e-12)
+        q[j] = v;
+    }
+  }
+  return q;
+}
+
+// The inter-robot spheres of a robot at q, in world coordinates: what the robots after it keep
+// clear of in the guess's inverse kinematics.
+void add_world_spheres(const description::RobotDescription& robot, const Eigen::VectorXd& q,
+                       std::vector<dynamics::Sphere>& out) {
+  dynamics::Workspace ws(*robot.model);
+  dynamics::forward_kinematics(*robot.model, ws, q);
+  for (const auto& group : robot.collision.inter_robot_groups)
+    for (const auto& sphere : group.spheres)
+      out.push_back(
+          {dynamics::frame_placement(*robot.model, ws, group.frame).act_point(sphere.center),
+           sphere.radius});
+}
+
+// The guess's inverse kinematics: collision-aware (the robot's self pairs, and the robots
+// solved before it where they are then), its arm drawn towards its home posture in the null
+// space of the targets (the platform joints stay free: where the platform goes is the
+// motion's). Without a collision-free solution, one that collides: Ipopt moves it out.
+IkResult guess_ik(const description::RobotDescription& robot, dynamics::Workspace& ws,
+                  const std::vector<FrameTarget>& targets, const Eigen::VectorXd& seed,
+                  std::vector<dynamics::Sphere> world) {
+  const auto& model = *robot.model;
+  IkOptions o = guess_ik_options(robot);
+  o.collision = &robot.collision;
+  o.world_spheres = std::move(world);
+  if (robot.home) {
+    o.posture = nearest_turns(model, *robot.home, seed);
+    o.posture_weights = Eigen::VectorXd::Ones(model.nv());
+    for (const int j : robot.platform_joints) o.posture_weights[j] = 0.0;
+  }
+  IkResult ik = solve_ik(model, ws, targets, seed, o);
+  if (!ik.converged) {
+    o.collision = nullptr;
+    ik = solve_ik(model, ws, targets, seed, o);
+  }
+  ik.q = nearest_turns(model, ik.q, seed);
+  return ik;
 }
 
 // With grasps, a joint-space blend would tear the workpiece apart: the holding robots follow
@@ -1707,7 +1807,11 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
       std::vector<FrameTarget> at_w;
       for (const auto& t : ik_targets[i])
         if (t.waypoint == w) at_w.push_back(t);
-      const IkResult ik = solve_ik(*r.robot->model, ws, at_w, seed, guess_ik_options(*r.robot));
+      std::vector<dynamics::Sphere> world;
+      if (settings.inter_robot_collision)
+        for (size_t before = 0; before < i; ++before)
+          add_world_spheres(*robots[before].robot, q_goal[before][static_cast<size_t>(w)], world);
+      const IkResult ik = guess_ik(*r.robot, ws, at_w, seed, std::move(world));
       if (!ik.converged) {
         std::ostringstream s;
         s << "robot '" << r.robot->name << "': waypoint " << w
@@ -1722,9 +1826,9 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
     }
   }
 
-  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp =
-      new IntTrapezoidalNlp(problem, settings, q_goal,
-                            track_grasps(problem, settings.intervals, phases), settings.intervals);
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp = new IntTrapezoidalNlp(
+      problem, settings, q_goal, track_grasps(problem, settings.intervals, phases),
+      std::vector<int>(static_cast<size_t>(phases), settings.intervals));
   guess = nlp->guess();
   failed.message = nlp->start_collision(guess.data());
   if (!failed.message.empty()) return nullptr;
@@ -1773,78 +1877,37 @@ void set_start_options(Ipopt::IpoptApplication& app, const OcpSettings& settings
   app.Options()->SetIntegerValue("max_iter", max_iterations);
 }
 
-// Collision screening: solves with the rows `active` (the NLP's already), then adds every pair
-// the solution brings close and solves again from there, until no pair is missing. `reuse`:
-// Ipopt has seen the NLP with these rows, so it re-solves the same object without rebuilding
-// its structures.
-Ipopt::ApplicationReturnStatus solve_screened(Ipopt::IpoptApplication& app,
-                                              const Ipopt::SmartPtr<IntTrapezoidalNlp>& nlp,
-                                              std::vector<Row>& active, const OcpSettings& settings,
-                                              bool reuse, int max_iterations, int& iterations,
-                                              int& rounds) {
-  Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
-  iterations = 0;
-  for (rounds = 0;; ++rounds) {
-    if (rounds > 0) nlp->set_active(active);
-    status = rounds == 0 && reuse ? app.ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp))
-                                  : app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
-    iterations += Ipopt::IsValid(app.Statistics()) ? app.Statistics()->IterationCount() : 0;
-    if (!succeeded(status) || rounds >= settings.max_screening_rounds) break;
-    std::vector<Row> close = nlp->close_pairs(
-        nlp->x_solution.data(), settings.collision_margin + 0.5 * settings.screening_distance);
-    std::vector<Row> missing;
-    std::set_difference(close.begin(), close.end(), active.begin(), active.end(),
-                        std::back_inserter(missing));
-    if (missing.empty()) break;
-    std::vector<Row> merged;
-    std::set_union(active.begin(), active.end(), missing.begin(), missing.end(),
-                   std::back_inserter(merged));
-    active = std::move(merged);
-    nlp->start_from_last_solve();
-    set_start_options(app, settings, true, max_iterations, settings.warm_barrier_init);
-  }
-  return status;
+// Why a verified solution may not be called solved, "" when it may.
+std::string acceptance_failure(const OcpProblem& problem, const OcpSettings& settings,
+                               const Verification& v) {
+  std::ostringstream s;
+  if (v.max_bound_violation > 1e-6)
+    s << "verification: " << v.bound_where << " beyond its limit by " << v.max_bound_violation;
+  else if (v.min_collision_distance < settings.collision_margin - settings.start_overlap - 1e-6)
+    s << "verification: collision, " << v.collision_where << " at " << v.min_collision_distance
+      << " m";
+  else if (problem.obstacles && v.min_obstacle_clearance < settings.obstacle_margin - 2e-3)
+    s << "verification: obstacle clearance " << v.min_obstacle_clearance
+      << " m: " << v.obstacle_where;
+  else if (v.max_grasp_position_error > 1e-3 || v.max_grasp_orientation_error > 1e-3)
+    s << "verification: grasp error " << v.max_grasp_position_error << " m, "
+      << v.max_grasp_orientation_error << " rad at " << v.grasp_where;
+  else if (v.terminal_position_error > 1e-4 || v.terminal_orientation_error > 1e-3)
+    s << "verification: the plan ends " << v.terminal_position_error << " m, "
+      << v.terminal_orientation_error << " rad from its targets";
+  return s.str();
 }
 
-}  // namespace
+// Tandem's LDL^T with the exact Hessian, MUMPS with the quasi-Newton one (FD, multiple
+// shooting: shooting_nlp.cpp), unless told.
+bool uses_ldlt(const OcpSettings& settings) {
+  const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
+  const bool quasi_newton = !exact || settings.transcription == Transcription::kMultipleShooting;
+  return settings.linear_solver == LinearSolver::kLdlt ||
+         (settings.linear_solver == LinearSolver::kAuto && !quasi_newton);
+}
 
-struct OcpSolver::Impl {
-  OcpSettings settings;
-  OcpProblem problem;  ///< the NLP refers to it
-  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
-  bool solved = false;  ///< the last solve succeeded
-  bool seen = false;    ///< Ipopt has solved the NLP object with its current rows
-  // The accepted solve: where re-solves start, its problem and IK configurations, and how many
-  // of its phases the current NLP has dropped.
-  std::unique_ptr<const IntTrapezoidalNlp::Snapshot> accepted;
-  OcpProblem accepted_problem;
-  std::vector<std::vector<Eigen::VectorXd>> accepted_q_goal;
-  int dropped = 0;
-
-  OcpSolution finish(Ipopt::ApplicationReturnStatus status,
-                     std::chrono::steady_clock::time_point start, int iterations, int rounds) {
-    OcpSolution solution = nlp->solution;
-    solution.solve_time =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    solution.ipopt_status = static_cast<int>(status);
-    solution.iterations = iterations;
-    solution.collision_rows = static_cast<int>(nlp->active().size());
-    solution.obstacle_rows = nlp->obstacle_rows(nlp->active());
-    solution.screening_rounds = rounds + 1;
-    solved = succeeded(status);
-    seen = true;
-    solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
-    if (status == Ipopt::User_Requested_Stop)
-      solution.message = "out of time (Ipopt stopped at the deadline)";
-    else if (!solved)
-      solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
-    return solution;
-  }
-};
-
-OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>()) {
-  impl_->settings = settings;
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OcpSettings& settings) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetIntegerValue("print_level", settings.print_level);
@@ -1857,16 +1920,13 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   // FD has no exact Hessian (second derivatives of the dynamics): always limited-memory.
   const bool exact = settings.exact_hessian && settings.model != DynamicsModel::kForwardDynamics;
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
-  // Multiple shooting is quasi-Newton too (shooting_nlp.cpp).
-  const bool quasi_newton = !exact || settings.transcription == Transcription::kMultipleShooting;
   // Multiple shooting's limited-memory Hessian can stall on a plateau just above tol: Table I's
   // SA+INT+J1 target 5 sat at dual infeasibility 3.8e-6 (tol 1e-6) with the objective moving by
   // 1e-8 per 200 iterations until max_iter 3000. Ten times tol, held for Ipopt's 15 acceptable
   // iterations, ends it there (55 iterations, the same t_opt); the other nine are unchanged.
   if (settings.transcription == Transcription::kMultipleShooting)
     app->Options()->SetNumericValue("acceptable_tol", 10.0 * settings.tolerance);
-  const bool ldlt = settings.linear_solver == LinearSolver::kLdlt ||
-                    (settings.linear_solver == LinearSolver::kAuto && !quasi_newton);
+  const bool ldlt = uses_ldlt(settings);
   app->Options()->SetStringValue("linear_solver", ldlt ? kkt::ipopt_linear_solver() : "mumps");
   // With Tandem's factorization, the constraint rows regularized (-delta_c) in every iteration,
   // not only once a singular matrix is found: the cooperative grasps' constraint Jacobian is of
@@ -1880,7 +1940,170 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   // 20 -> 3 ms, the same iterations; robot A's rows alike (+-5 %). The FD rows were mixed.
   if (exact) app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt could not be initialised");
-  impl_->app = app;
+  return app;
+}
+
+}  // namespace
+
+struct OcpSolver::Impl {
+  OcpSettings settings;
+  OcpProblem problem;  ///< the NLP refers to it
+  Ipopt::SmartPtr<IntTrapezoidalNlp> nlp;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  /// With Tandem's LDL^T: MUMPS, made at the first stall, to go on from where it stalled.
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> fallback;
+  bool ldlt = false;    ///< app factorizes with Tandem's LDL^T
+  bool solved = false;  ///< the last solve succeeded
+  bool seen = false;    ///< Ipopt has solved the NLP object with its current rows
+  // The accepted solve: where re-solves start, its problem and IK configurations, and how many
+  // of its phases the current NLP has dropped.
+  std::unique_ptr<const IntTrapezoidalNlp::Snapshot> accepted;
+  OcpProblem accepted_problem;
+  std::vector<std::vector<Eigen::VectorXd>> accepted_q_goal;
+  int dropped = 0;
+  int stalls = 0;  ///< of the last solve, each continued by MUMPS
+
+  // One Ipopt run of the NLP as it is; a stall of Tandem's LDL^T goes on with MUMPS from the
+  // iterate it stalled at, with its multipliers.
+  Ipopt::ApplicationReturnStatus optimize(bool reuse, int max_iterations, int& iterations) {
+    nlp->stall_window = ldlt ? settings.stall_window : 0;
+    Ipopt::ApplicationReturnStatus status =
+        reuse ? app->ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp))
+              : app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    iterations += Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
+    if (status != Ipopt::User_Requested_Stop || !nlp->stalled) return status;
+    ++stalls;
+    if (!Ipopt::IsValid(fallback)) {
+      OcpSettings mumps = settings;
+      mumps.linear_solver = LinearSolver::kMumps;
+      fallback = make_application(mumps);
+    }
+    nlp->start_from_last_solve();
+    nlp->stall_window = 0;
+    set_start_options(*fallback, settings, true, max_iterations, settings.warm_barrier_init);
+    status = fallback->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    iterations +=
+        Ipopt::IsValid(fallback->Statistics()) ? fallback->Statistics()->IterationCount() : 0;
+    // The next screening round or re-solve starts on app again, which has not seen these rows.
+    seen = false;
+    return status;
+  }
+
+  // Collision screening: solves with the rows `active` (the NLP's already), then adds every pair
+  // the solution brings close and solves again from there, until no pair is missing. `reuse`:
+  // Ipopt has seen the NLP with these rows, so it re-solves the same object without rebuilding
+  // its structures.
+  Ipopt::ApplicationReturnStatus solve_screened(std::vector<Row>& active, bool reuse,
+                                                int max_iterations, int& iterations, int& rounds) {
+    Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
+    iterations = 0;
+    for (rounds = 0;; ++rounds) {
+      if (rounds > 0) nlp->set_active(active);
+      status = optimize(rounds == 0 && reuse, max_iterations, iterations);
+      if (!succeeded(status) || rounds >= settings.max_screening_rounds) break;
+      std::vector<Row> close = nlp->close_pairs(
+          nlp->x_solution.data(), settings.collision_margin + 0.5 * settings.screening_distance);
+      std::vector<Row> missing;
+      std::set_difference(close.begin(), close.end(), active.begin(), active.end(),
+                          std::back_inserter(missing));
+      if (missing.empty()) break;
+      std::vector<Row> merged;
+      std::set_union(active.begin(), active.end(), missing.begin(), missing.end(),
+                     std::back_inserter(merged));
+      active = std::move(merged);
+      nlp->start_from_last_solve();
+      set_start_options(*app, settings, true, max_iterations, settings.warm_barrier_init);
+    }
+    return status;
+  }
+
+  // A solved cold solve verified between its knots; where the grid is too coarse for the motion
+  // (an interval longer than max_interval, or a violation between knots), solved again on a
+  // finer one from the solution, until it verifies or max_refinements are spent. A solution
+  // that does not verify is not solved.
+  void verify_and_refine(OcpSolution& solution, std::chrono::steady_clock::time_point start) {
+    for (int round = 0;; ++round) {
+      const std::string failure =
+          acceptance_failure(problem, settings, verify(problem, solution, 10, fd()));
+      const std::vector<int> intervals = nlp->phase_intervals();
+      std::vector<int> wanted = intervals;
+      for (size_t p = 0; p < wanted.size(); ++p) {
+        const double duration = solution.phase_durations[static_cast<Eigen::Index>(p)];
+        if (settings.max_interval > 0.0)
+          wanted[p] = std::max(
+              wanted[p], static_cast<int>(std::ceil(duration / settings.max_interval - 1e-9)));
+        if (!failure.empty()) wanted[p] = std::max(wanted[p], 2 * intervals[p]);
+        wanted[p] = std::min(wanted[p], std::max(intervals[p], settings.max_phase_intervals));
+      }
+      if (wanted == intervals || round >= settings.max_refinements) {
+        if (!failure.empty()) reject(solution, failure);
+        return;
+      }
+      const IntTrapezoidalNlp::Snapshot coarse = nlp->snapshot();
+      Ipopt::SmartPtr<IntTrapezoidalNlp> coarse_nlp = nlp;
+      nlp = new IntTrapezoidalNlp(problem, settings, coarse_nlp->q_goal(),
+                                  std::vector<Eigen::MatrixXd>(problem.robots.size()), wanted);
+      nlp->deadline = coarse_nlp->deadline;
+      std::vector<Row> active = nlp->shift_from(coarse, 0.0, 0, /*refine=*/true);
+      std::vector<Row> close = nlp->close_pairs(nlp->x_start.data(), settings.screening_distance);
+      std::vector<Row> merged;
+      std::set_union(active.begin(), active.end(), close.begin(), close.end(),
+                     std::back_inserter(merged));
+      nlp->set_active(merged);
+      set_start_options(*app, settings, true, settings.max_iterations, settings.warm_barrier_init);
+      int iterations = 0, rounds = 0;
+      const Ipopt::ApplicationReturnStatus status =
+          solve_screened(merged, false, settings.max_iterations, iterations, rounds);
+      OcpSolution fine = finish(status, start, solution.iterations + iterations, rounds);
+      if (fine.status != OcpStatus::kSolved) {
+        // The coarse solution stays, solved if it verified.
+        nlp = coarse_nlp;
+        seen = false;
+        solved = failure.empty();
+        if (!solved) reject(solution, failure + "; on a finer grid: " + fine.message);
+        return;
+      }
+      fine.setup_time = solution.setup_time;
+      fine.guess = solution.guess;
+      fine.refinements = round + 1;
+      solution = std::move(fine);
+    }
+  }
+
+  void reject(OcpSolution& solution, const std::string& why) {
+    solved = false;
+    solution.status = OcpStatus::kNotVerified;
+    solution.message = why;
+  }
+
+  bool fd() const { return settings.model == DynamicsModel::kForwardDynamics; }
+
+  OcpSolution finish(Ipopt::ApplicationReturnStatus status,
+                     std::chrono::steady_clock::time_point start, int iterations, int rounds) {
+    OcpSolution solution = nlp->solution;
+    solution.solve_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    solution.ipopt_status = static_cast<int>(status);
+    solution.iterations = iterations;
+    solution.collision_rows = static_cast<int>(nlp->active().size());
+    solution.obstacle_rows = nlp->obstacle_rows(nlp->active());
+    solution.screening_rounds = rounds + 1;
+    solution.stalls = stalls;
+    solved = succeeded(status);
+    seen = true;
+    solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
+    if (status == Ipopt::User_Requested_Stop)
+      solution.message = "out of time (Ipopt stopped at the deadline)";
+    else if (!solved)
+      solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
+    return solution;
+  }
+};
+
+OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>()) {
+  impl_->settings = settings;
+  impl_->app = make_application(settings);
+  impl_->ldlt = uses_ldlt(settings);
 }
 
 OcpSolver::~OcpSolver() = default;
@@ -1915,11 +2138,13 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   s.nlp->set_active(active);
   int iterations = 0, rounds = 0;
   s.nlp->deadline = deadline_after(start, time_budget);
-  const Ipopt::ApplicationReturnStatus status = solve_screened(
-      *s.app, s.nlp, active, s.settings, false, s.settings.max_iterations, iterations, rounds);
+  s.stalls = 0;
+  const Ipopt::ApplicationReturnStatus status =
+      s.solve_screened(active, false, s.settings.max_iterations, iterations, rounds);
   OcpSolution solution = s.finish(status, start, iterations, rounds);
   solution.setup_time = setup_time;
   solution.guess = std::make_shared<const OcpSolution>(s.nlp->trajectory(guess.data()));
+  if (solution.status == OcpStatus::kSolved) s.verify_and_refine(solution, start);
   return solution;
 }
 
@@ -2033,9 +2258,12 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
     std::vector<std::vector<Eigen::VectorXd>> q_goal;
     for (const auto& goals : s.accepted_q_goal)
       q_goal.emplace_back(goals.begin() + dropped, goals.end());
+    // The phases after the first keep the accepted grid's intervals (refined or not).
+    std::vector<int> intervals{first_intervals};
+    for (size_t p = static_cast<size_t>(dropped) + 1; p + 1 < opk.size(); ++p)
+      intervals.push_back(opk[p + 1] - opk[p]);
     s.nlp = new IntTrapezoidalNlp(s.problem, s.settings, q_goal,
-                                  std::vector<Eigen::MatrixXd>(s.problem.robots.size()),
-                                  first_intervals);
+                                  std::vector<Eigen::MatrixXd>(s.problem.robots.size()), intervals);
     s.dropped = dropped;
   }
   std::vector<Row> active = s.nlp->shift_from(*s.accepted, elapsed, dropped);
@@ -2054,8 +2282,9 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
   const auto start = std::chrono::steady_clock::now();
   s.nlp->deadline = deadline_after(start, time_budget);
   int iterations = 0, rounds = 0;
-  const Ipopt::ApplicationReturnStatus status = solve_screened(
-      *s.app, s.nlp, merged, s.settings, reuse, s.settings.warm_max_iterations, iterations, rounds);
+  s.stalls = 0;
+  const Ipopt::ApplicationReturnStatus status =
+      s.solve_screened(merged, reuse, s.settings.warm_max_iterations, iterations, rounds);
   OcpSolution solution = s.finish(status, start, iterations, rounds);
   solution.warm = true;
   solution.reused_nlp = reuse;

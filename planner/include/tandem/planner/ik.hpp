@@ -3,9 +3,11 @@
 // within joint limits, from several seeds. It also decides reachability before any OCP is built,
 // so that a goal outside the workspace is reported in milliseconds instead of Ipopt failing
 // slowly.
+#include <limits>
 #include <vector>
 
 #include "tandem/description/robot.hpp"
+#include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/workspace.hpp"
 
 namespace tandem::planner {
@@ -28,6 +30,19 @@ struct IkOptions {
   /// Per joint (size nv), how much moving it costs against the others in the damping: a
   /// redundant robot then moves the cheap joints. Empty: all alike.
   Eigen::VectorXd joint_weights;
+  /// Collision-aware: the robot's self pairs (of these groups) and its inter-robot spheres
+  /// against `world_spheres` are kept `clearance` apart by rows of the least squares that act
+  /// where a pair comes closer; a solution whose spheres overlap has not converged. Null: no
+  /// collisions. A guess through the robot itself sent Ipopt to a 12 s local optimum where a
+  /// 2 s motion exists.
+  const dynamics::CollisionModel* collision = nullptr;
+  std::vector<dynamics::Sphere> world_spheres;  ///< centres in world coordinates
+  double clearance = 0.02;                      ///< m
+  /// A configuration (size nv) that the robot moves towards in the null space of its targets,
+  /// per joint with posture_weights (size nv; 0: that joint free); empty: none. A redundant
+  /// robot then keeps its posture goal after goal instead of drifting.
+  Eigen::VectorXd posture, posture_weights;
+  double posture_gain = 0.2;  ///< the share of the posture error taken per step
 };
 
 struct IkResult {
@@ -36,11 +51,15 @@ struct IkResult {
   double position_error = 0.0;     ///< worst over the targets, m
   double orientation_error = 0.0;  ///< worst over the targets, rad
   int iterations = 0;              ///< total over the seeds tried
+  /// With IkOptions::collision: the least distance between the checked spheres, m (+inf
+  /// without).
+  double clearance = std::numeric_limits<double>::infinity();
 };
 
 /// Joint positions that put every target frame at its pose, starting from q_seed (size nq) and,
 /// if that fails, from random configurations within the limits. Positions stay within the
-/// joint limits. Not converged means: no seed reached the tolerances (the closest is returned).
+/// joint limits. Not converged means: no seed reached the tolerances, or with collisions none
+/// did collision-free (the closest is returned).
 IkResult solve_ik(const dynamics::Model& model, dynamics::Workspace& ws,
                   const std::vector<FrameTarget>& targets, const Eigen::VectorXd& q_seed,
                   const IkOptions& options = {});

@@ -187,9 +187,22 @@ struct OcpSettings {
   int warm_max_iterations = 30;
   /// m, the least distance between robot spheres and occupied voxels (OcpProblem::obstacles).
   double obstacle_margin = 0.02;
+  /// s: a cold solve whose intervals come out longer is solved again on a finer grid, from its
+  /// solution (<= 0: no limit); so is one that verification finds violating a constraint
+  /// between knots (twice the intervals), at most max_refinements times, each phase up to
+  /// max_phase_intervals. Long plans keep the accuracy of short ones: a 12 s plan on 40
+  /// intervals passed its arm through itself between knots.
+  double max_interval = 0.1;
+  int max_refinements = 2;
+  int max_phase_intervals = 160;
+  /// Iterations without the optimality error halving after which Tandem's LDL^T is taken for
+  /// stalled and MUMPS goes on from its iterate (0: never).
+  int stall_window = 30;
 };
 
-enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed };
+/// kNotVerified: Ipopt converged, but verification between the knots found a constraint
+/// violated even on the finest grid tried; the message says which.
+enum class OcpStatus { kSolved, kUnreachable, kInvalidStart, kSolverFailed, kNotVerified };
 
 struct OcpSolution {
   OcpStatus status = OcpStatus::kSolverFailed;
@@ -200,6 +213,8 @@ struct OcpSolution {
   int collision_rows = 0;    ///< collision constraints in the last round
   int obstacle_rows = 0;     ///< of those, spheres against the obstacle map
   int screening_rounds = 0;  ///< solves run
+  int refinements = 0;       ///< times the grid was refined (OcpSettings::max_interval)
+  int stalls = 0;            ///< stalls of Tandem's LDL^T that MUMPS went on from
   /// OcpSolver::resolve: started from the accepted solution shifted; and on the same NLP object.
   bool warm = false, reused_nlp = false;
   double solve_time = 0.0;  ///< s, wall clock of Ipopt
