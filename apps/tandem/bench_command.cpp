@@ -79,7 +79,7 @@ int table1(const std::string& config, bool shooting) {
       "shooting, CVODES (Adams, rtol 1e-8) with sensitivities, limited-memory Hessian; KKT "
       "solver: Tandem's LDL^T with the exact Hessian, MUMPS with the limited-memory one\n");
   std::printf("%-10s %10s %10s %8s %8s %9s %10s %9s   %s\n", "problem", "t_comp ex", "t_comp mean",
-              "n_it ex", "n_it mean", "t_opt", "TCP path", "solved",
+              "n_it ex", "n_it mean", "t_opt", "TCP path", "verified",
               "paper: t_comp ex, mean, n_it ex, mean");
   for (const Row& row : rows) {
     planner::OcpSettings settings;
@@ -105,11 +105,19 @@ int table1(const std::string& config, bool shooting) {
                            s.message + " after " + std::to_string(s.iterations) + " iterations");
         continue;
       }
+      // A plan that fails verification is a failure, whatever Ipopt said.
+      const planner::Verification v = planner::verify(problem, s);
+      const std::string failure =
+          planner::verification_failure(problem, settings, v, planner::offline_tolerances());
+      if (!failure.empty()) {
+        failures.push_back(std::string(row.name) + " target " + std::to_string(g) + ": " + failure);
+        continue;
+      }
       ++solved;
       time_sum += s.solve_time;
       iter_sum += s.iterations;
       topt_sum += s.t_opt;
-      path_sum += planner::verify(problem, s).tcp_path_lengths[0];
+      path_sum += v.tcp_path_lengths[0];
     }
     const double n = std::max(solved, 1);
     std::printf(
@@ -129,6 +137,12 @@ int table1(const std::string& config, bool shooting) {
     return 1;
   }
   const planner::Verification v = planner::verify(panel.problem, s);
+  const std::string failure = planner::verification_failure(panel.problem, panel.settings, v,
+                                                            planner::offline_tolerances());
+  if (!failure.empty()) {
+    std::printf("cooperative panel (A + B), DC+INT+J2: not verified: %s\n", failure.c_str());
+    return 1;
+  }
   std::printf(
       "cooperative panel (A + B), DC+INT+J2: t_comp %.1f ms, %d iterations, t_opt %.3f s, "
       "cooperative error %.1e m / %.1e rad, payload up to %.1f kg   paper: 219 s, t_opt 2.02 s, "

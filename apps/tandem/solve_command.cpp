@@ -364,6 +364,8 @@ int solve_command(const Args& args) {
   std::printf("verification at %d samples (10x the grid):\n", v.samples);
   std::printf("  worst bound excess      %+.3e (%s)\n", v.max_bound_violation,
               v.bound_where.c_str());
+  std::printf("  worst rate excess       %+.2f %% of its limit (%s)\n", 100.0 * v.max_rate_excess,
+              v.rate_where.c_str());
   std::printf("  least sphere distance   %+.4f m (%s)\n", v.min_collision_distance,
               v.collision_where.c_str());
   if (scenario.problem.obstacles)
@@ -389,6 +391,15 @@ int solve_command(const Args& args) {
     write_csv(csv, scenario, s);
     std::printf("trajectory written to %s\n", csv.c_str());
   }
+  // Nothing that fails verification is called solved: the trajectory is still written (to look
+  // at), never published.
+  const std::string failure = planner::verification_failure(scenario.problem, scenario.settings, v,
+                                                            planner::offline_tolerances());
+  if (!failure.empty()) {
+    std::printf("not verified: %s\n", failure.c_str());
+    return 1;
+  }
+  std::printf("verified\n");
   if (!channel.empty()) publish(channel, scenario, s, start_utime);
   return 0;
 }

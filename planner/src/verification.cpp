@@ -8,11 +8,13 @@
 #include <sstream>
 #include <string_view>
 
+#include "tandem/dynamics/check.hpp"
 #include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 
 namespace tandem::planner {
 
@@ -152,13 +154,15 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
   const auto& robots = problem.robots;
   Verification v;
   v.max_bound_violation = -std::numeric_limits<double>::infinity();
+  v.max_position_excess = v.max_rate_excess = -std::numeric_limits<double>::infinity();
   v.min_collision_distance = std::numeric_limits<double>::infinity();
   v.max_payload = std::numeric_limits<double>::infinity();
   const int samples = static_cast<int>(solution.times.size() - 1) * resample;
   v.samples = samples + 1;
   const std::vector<ObstacleSphere> spheres =
       problem.obstacles ? obstacle_spheres(problem) : std::vector<ObstacleSphere>{};
-  Where bound_where, torque_where, payload_where, collision_where;
+  Where bound_where, position_where, rate_where, torque_where, effort_where, payload_where,
+      collision_where;
   for (size_t r = 0; r < robots.size(); ++r) {
     const auto& robot = *robots[r].robot;
     const auto& model = *robot.model;
@@ -204,6 +208,20 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
             v.max_bound_violation = amount;
             bound_where = {{robot.name, "joint", joint.name, kind}, {" ", " ", " "}, t};
           }
+        if (excess[0].first > v.max_position_excess) {
+          v.max_position_excess = excess[0].first;
+          position_where = {{robot.name, "joint", joint.name, "position"}, {" ", " ", " "}, t};
+        }
+        const double limits[] = {joint.velocity_limit, robot.acceleration_limits[j]};
+        for (int kind = 1; kind <= 2; ++kind) {
+          const double fraction = excess[kind].first / limits[kind - 1];
+          if (fraction > v.max_rate_excess) {
+            v.max_rate_excess = fraction;
+            v.rate_limit = limits[kind - 1];
+            rate_where = {
+                {robot.name, "joint", joint.name, excess[kind].second}, {" ", " ", " "}, t};
+          }
+        }
       }
       if (!torques) {
         dynamics::forward_kinematics(model, ws, q);
@@ -224,6 +242,12 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
           if (ratio > v.max_torque_ratio) {
             v.max_torque_ratio = ratio;
             torque_where = {{robot.name, "joint", model.joint(j).name}, {" ", " ", " "}, t};
+          }
+          if (solution.model == DynamicsModel::kForwardDynamics && ratio > v.max_effort_ratio &&
+              std::find(robot.platform_joints.begin(), robot.platform_joints.end(), j) ==
+                  robot.platform_joints.end()) {
+            v.max_effort_ratio = ratio;
+            effort_where = {{robot.name, "joint", model.joint(j).name}, {" ", " ", " "}, t};
           }
         }
         for (int j = 0; j < model.nv(); ++j) {
@@ -345,10 +369,87 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
         "grasp " + std::to_string(grasp_at.grasp) + " holder " + std::to_string(grasp_at.holder),
         grasp_at.t);
   bound_where.into(v.bound_where);
+  position_where.into(v.position_where);
+  rate_where.into(v.rate_where);
   torque_where.into(v.torque_where);
+  effort_where.into(v.effort_where);
   payload_where.into(v.payload_where);
   collision_where.into(v.collision_where);
   return v;
+}
+
+Verification verify_configuration(const OcpProblem& problem,
+                                  const std::vector<Eigen::VectorXd>& q) {
+  if (q.size() != problem.robots.size())
+    throw Error("verify_configuration: " + std::to_string(q.size()) + " configurations for " +
+                std::to_string(problem.robots.size()) + " robots");
+  OcpProblem at = problem;
+  OcpSolution rest;
+  rest.times = Eigen::Vector2d(0.0, 1.0);
+  rest.t_opt = 1.0;
+  rest.phase_durations = Eigen::VectorXd::Ones(1);
+  for (size_t r = 0; r < q.size(); ++r) {
+    const auto nv = problem.robots[r].robot->model->nv();
+    check_size("verify_configuration", "q", q[r].size(), nv);
+    at.robots[r].targets.clear();
+    rest.q.push_back(q[r].transpose().replicate(2, 1));
+    rest.qd.push_back(Eigen::MatrixXd::Zero(2, nv));
+    rest.qdd.push_back(rest.qd.back());
+    rest.u.push_back(rest.qd.back());
+  }
+  return verify(at, rest, 1, /*torques=*/false);
+}
+
+VerificationTolerances offline_tolerances() {
+  VerificationTolerances t;
+  t.rate = 0.05;
+  t.collision = 1e-4;
+  return t;
+}
+
+std::vector<VerificationFailure> verification_failures(const OcpProblem& problem,
+                                                       const OcpSettings& settings,
+                                                       const Verification& v,
+                                                       const VerificationTolerances& tolerances) {
+  std::vector<VerificationFailure> failures;
+  auto fail = [&](const char* check, const auto&... words) {
+    std::ostringstream s;
+    (s << ... << words);
+    failures.push_back({check, s.str()});
+  };
+  if (v.max_position_excess > tolerances.position)
+    fail("bounds", v.position_where, " beyond its limit by ", v.max_position_excess);
+  if (v.max_rate_excess > tolerances.rate)
+    fail("bounds", v.rate_where, " beyond its limit by ", v.max_rate_excess * v.rate_limit, " (",
+         100.0 * v.max_rate_excess, " % of it)");
+  const double least = settings.collision_margin - settings.start_overlap;
+  if (v.min_collision_distance < least - tolerances.collision)
+    fail("collision", "collision, ", v.collision_where, " at ", v.min_collision_distance,
+         " m (margin ", settings.collision_margin, " m)");
+  if (v.min_obstacle_clearance < settings.obstacle_margin - tolerances.obstacle)
+    fail("obstacle", "obstacle clearance ", v.min_obstacle_clearance, " m, below the margin ",
+         settings.obstacle_margin, " m: ", v.obstacle_where, " (",
+         problem.obstacles ? problem.obstacles->source() : std::string("no map"), ")");
+  if (v.max_grasp_position_error > tolerances.grasp_position ||
+      v.max_grasp_orientation_error > tolerances.grasp_orientation)
+    fail("grasp", "grasp error ", v.max_grasp_position_error, " m, ", v.max_grasp_orientation_error,
+         " rad at ", v.grasp_where);
+  if (v.terminal_position_error > tolerances.terminal_position ||
+      v.terminal_orientation_error > tolerances.terminal_orientation)
+    fail("target", "the plan ends ", v.terminal_position_error, " m, ",
+         v.terminal_orientation_error, " rad from its targets");
+  if (settings.model == DynamicsModel::kForwardDynamics &&
+      v.max_effort_ratio > 1.0 + tolerances.torque)
+    fail("torque", v.effort_where, " at ", v.max_effort_ratio, " times its effort limit");
+  return failures;
+}
+
+std::string verification_failure(const OcpProblem& problem, const OcpSettings& settings,
+                                 const Verification& v, const VerificationTolerances& tolerances) {
+  std::string text;
+  for (const VerificationFailure& f : verification_failures(problem, settings, v, tolerances))
+    text += (text.empty() ? "verification: " : "; ") + f.words;
+  return text;
 }
 
 Verification verify_motion(const OcpProblem& problem, double period,

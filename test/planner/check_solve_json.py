@@ -1,13 +1,18 @@
 """`tandem solve --json`: the file parses, holds every number that defines the problem, and its
 result is consistent with itself (knot times, trajectory sizes, rest at both ends, start = q0), and
 the initial guess and grasps are there for another solver to start from the same point.
-Usage: check_solve_json.py TANDEM SCENARIO OUT.json"""
+--unverified: the plan is expected to fail verification (exit status 1, "not verified:"), the JSON
+written all the same.
+Usage: check_solve_json.py TANDEM SCENARIO OUT.json [--unverified]"""
 import json
 import subprocess
 import sys
 
 tandem, scenario, out = sys.argv[1:4]
-subprocess.run([tandem, "solve", scenario, "--json", out], check=True, capture_output=True)
+unverified = sys.argv[4:] == ["--unverified"]
+run = subprocess.run([tandem, "solve", scenario, "--json", out], capture_output=True, text=True)
+assert run.returncode == (1 if unverified else 0), (run.returncode, run.stdout, run.stderr)
+assert ("\nnot verified: verification: " in run.stdout) == unverified, run.stdout
 d = json.load(open(out))
 for key in ("scenario", "gravity", "settings", "robots", "grasps", "initial_guess", "result"):
     assert key in d, f"missing {key}"

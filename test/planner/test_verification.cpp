@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include "tandem/description/robot.hpp"
+#include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/dynamics/rnea.hpp"
+#include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 #include "test_problems.hpp"
 
@@ -102,6 +104,92 @@ TEST(Verification, FindsCollisionsBetweenKnots) {
   EXPECT_NE(v.collision_where.find("pillar/cart at t = 1 s"), std::string::npos)
       << v.collision_where;
   EXPECT_LT(v.terminal_position_error, 1e-12);
+  // The verdict says so in words, and that is all it says.
+  const auto failures = verification_failures(problem, settings, v, {});
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_EQ(failures[0].check, "collision");
+  EXPECT_EQ(verification_failure(problem, settings, v, {}),
+            "verification: collision, " + v.collision_where + " at -0.45 m (margin 0 m)");
+}
+
+// A plan solved at the robots' own limits (limit_scale 1) lets velocities bulge between the
+// knots: within the offline tolerances, beyond the daemon's, whose OCP keeps 5 % away.
+TEST(Verification, VerdictOnAReach) {
+  const Scenario scenario = load_scenario(std::string(TANDEM_SOURCE_DIR) +
+                                          "/config/scenarios/robot_a_point_to_point.yaml");
+  const OcpProblem& problem = scenario.problem;
+  const OcpSettings& settings = scenario.settings;
+  const OcpSolution s = solve_ocp(problem, settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  const Verification v = verify(problem, s);
+  EXPECT_GT(v.max_rate_excess, 0.0) << v.rate_where;
+  EXPECT_EQ(verification_failure(problem, settings, v, offline_tolerances()), "");
+  const auto daemon = verification_failures(problem, settings, v, {});
+  ASSERT_EQ(daemon.size(), 1u);
+  EXPECT_EQ(daemon[0].check, "bounds");
+  EXPECT_NE(daemon[0].words.find(v.rate_where + " beyond its limit by "), std::string::npos)
+      << daemon[0].words;
+  // At 95 % of the limits the knots leave the room: the daemon's tolerances pass it.
+  OcpSettings scaled = settings;
+  scaled.limit_scale = 0.95;
+  const OcpSolution t = solve_ocp(problem, scaled);
+  ASSERT_EQ(t.status, OcpStatus::kSolved) << t.message;
+  EXPECT_EQ(verification_failure(problem, scaled, verify(problem, t, 10, false), {}), "");
+}
+
+// Every criterion, each at its tolerance and just beyond it, in the verdict's order.
+TEST(Verification, VerdictCriteria) {
+  const auto robot = test::robot("robot_a");
+  const OcpProblem problem{{{&robot, *robot.home, {}}}, {}};
+  OcpSettings settings;
+  settings.model = DynamicsModel::kForwardDynamics;
+  settings.collision_margin = 0.01;
+  settings.start_overlap = 0.002;
+  Verification ok;
+  ok.min_collision_distance = 0.008;
+  ok.max_position_excess = ok.max_rate_excess = -1.0;
+  ok.max_effort_ratio = 1.0;
+  ok.max_torque_ratio = 3.0;  // a platform joint's: FD drives those by acceleration
+  const VerificationTolerances tol;
+  EXPECT_TRUE(verification_failures(problem, settings, ok, tol).empty());
+  Verification bad = ok;
+  bad.max_position_excess = 2e-6;
+  bad.position_where = "robot_a joint lift position at t = 1 s";
+  bad.max_rate_excess = 0.5;
+  bad.rate_limit = 3.0;
+  bad.rate_where = "robot_a joint elbow velocity at t = 3.1 s";
+  bad.min_collision_distance = 0.0079;
+  bad.min_obstacle_clearance = 0.0;
+  bad.max_grasp_position_error = 2e-3;
+  bad.terminal_orientation_error = 2e-3;
+  bad.max_effort_ratio = 1.01;
+  bad.effort_where = "robot_a joint wrist_1 at t = 0.2 s";
+  const auto failures = verification_failures(problem, settings, bad, tol);
+  std::vector<std::string> checks;
+  for (const auto& f : failures) checks.push_back(f.check);
+  EXPECT_EQ(checks, (std::vector<std::string>{"bounds", "bounds", "collision", "obstacle", "grasp",
+                                              "target", "torque"}));
+  EXPECT_EQ(failures[1].words,
+            "robot_a joint elbow velocity at t = 3.1 s beyond its limit by 1.5 (50 % of it)");
+  EXPECT_EQ(failures[6].words, "robot_a joint wrist_1 at t = 0.2 s at 1.01 times its effort limit");
+  // INT leaves torques unconstrained.
+  settings.model = DynamicsModel::kIntegrator;
+  EXPECT_EQ(verification_failures(problem, settings, bad, tol).size(), 6u);
+}
+
+// A configuration checked as a plan at rest: home is clear; q = 0 puts the arm through the
+// platform (robot_a.yaml); a wrong size is refused.
+TEST(Verification, Configuration) {
+  const auto robot = test::robot("robot_a");
+  const OcpProblem problem{{{&robot, *robot.home, {}}}, {}};
+  const Verification home = verify_configuration(problem, {*robot.home});
+  EXPECT_GT(home.min_collision_distance, 0.0) << home.collision_where;
+  EXPECT_LE(home.max_position_excess, 0.0);
+  const Verification zero =
+      verify_configuration(problem, {Eigen::VectorXd::Zero(robot.model->nq())});
+  EXPECT_LT(zero.min_collision_distance, 0.0);
+  EXPECT_THROW(verify_configuration(problem, {Eigen::VectorXd::Zero(3)}), Error);
+  EXPECT_THROW(verify_configuration(problem, {}), Error);
 }
 
 }  // namespace

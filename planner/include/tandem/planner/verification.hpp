@@ -12,9 +12,18 @@
 namespace tandem::planner {
 
 struct Verification {
-  double max_bound_violation = 0.0;   ///< worst excess over a position, velocity or acceleration
-                                      ///< limit (m, rad, /s, /s^2; <= 0 means within)
-  std::string bound_where;            ///< "robot_a joint elbow velocity at t = 0.31 s"
+  double max_bound_violation = 0.0;  ///< worst excess over a position, velocity or acceleration
+                                     ///< limit (m, rad, /s, /s^2; <= 0 means within)
+  std::string bound_where;           ///< "robot_a joint elbow velocity at t = 0.31 s"
+  /// The bounds again by kind, for a verdict (verification_failure): positions by their excess,
+  /// m or rad; velocities and accelerations by their excess as a fraction of the limit, since
+  /// between knots trapezoidal collocation lets a velocity bulge by up to h |du| / 8 (h the
+  /// interval, du the change of acceleration over it), a share of the limit whatever its size.
+  double max_position_excess = 0.0;  ///< <= 0 means within
+  std::string position_where;
+  double max_rate_excess = 0.0;       ///< (|qd| - limit) / limit or (|qdd| - limit) / limit
+  double rate_limit = 0.0;            ///< the limit of that joint and kind (m/s, rad/s, /s^2)
+  std::string rate_where;             ///< "robot_a joint elbow velocity at t = 0.31 s"
   double min_collision_distance = 0;  ///< smallest sphere-surface distance, m: self pairs of
                                       ///< each robot and inter-robot pairs
   std::string collision_where;        ///< "robot_a wrist/platform at t = 0.20 s"
@@ -27,6 +36,10 @@ struct Verification {
   double max_torque_ratio = 0.0;  ///< max |tau| / effort limit over joints and samples, the
                                   ///< workpieces' weight included
   std::string torque_where;
+  /// FD: the same over the joints its model drives by effort (not the platform joints, which
+  /// it drives by acceleration): what its OCP keeps within the effort limits. 0 with INT.
+  double max_effort_ratio = 0.0;
+  std::string effort_where;
   /// Largest workpiece mass (kg) the motion could carry within the effort limits, its weight
   /// shared equally by the holders of a grasp, or without grasps by each robot's TCPs (the
   /// paper's payload figure); infinity if unbounded.
@@ -47,6 +60,53 @@ struct Verification {
   int samples = 0;  ///< time samples checked
 };
 
+/// How far a verified plan may stray from its problem and still be called solved
+/// (verification_failures). The defaults are the daemon's (Replanner::check_plan), whose OCP
+/// keeps the knots within limit_scale = 95 % of the velocity and acceleration limits and leaves
+/// the rest to what bulges between knots.
+struct VerificationTolerances {
+  double position = 1e-6;  ///< m or rad beyond a position limit
+  /// Beyond a velocity or acceleration limit, as a fraction of it.
+  double rate = 1e-6;
+  /// m below collision_margin - start_overlap, every sample: a plan that starts a little inside
+  /// the margin (a measured start) stays there for a while.
+  double collision = 1e-6;
+  /// m below obstacle_margin (ReplannerSettings::obstacle_tolerance: corners cut between knots).
+  double obstacle = 0.002;
+  double grasp_position = 1e-3, grasp_orientation = 1e-3;        ///< m, rad
+  double terminal_position = 1e-4, terminal_orientation = 1e-3;  ///< m, rad
+  /// FD only (its OCP keeps the efforts of the joints it drives by effort; INT's torques are
+  /// unconstrained): beyond the effort limits, as a fraction of them (Verification::
+  /// max_effort_ratio, which needs a verification with torques).
+  double torque = 1e-6;
+};
+
+/// The tolerances of a plan solved at the robots' own limits (limit_scale 1, as the shipped
+/// scenarios are), for `tandem solve` and the benchmarks. Between knots, velocities bulge past
+/// what the knots keep and spheres cut the corners of active pairs; bench/README.md has the
+/// measurements these bounds come from.
+VerificationTolerances offline_tolerances();
+
+/// One criterion a plan fails.
+struct VerificationFailure {
+  /// "bounds" (positions, velocities, accelerations), "collision", "obstacle", "grasp",
+  /// "target" or "torque"
+  std::string check;
+  std::string words;  ///< "robot_a joint elbow velocity at t = 3.1 s beyond its limit by 0.02 ..."
+};
+
+/// The criteria `v` (a verification of a plan of `problem` solved with `settings`) fails, in
+/// that order; empty when the plan may be called solved.
+std::vector<VerificationFailure> verification_failures(const OcpProblem& problem,
+                                                       const OcpSettings& settings,
+                                                       const Verification& v,
+                                                       const VerificationTolerances& tolerances);
+
+/// "" when the plan may be called solved, else "verification: " and every failure's words,
+/// separated by "; ".
+std::string verification_failure(const OcpProblem& problem, const OcpSettings& settings,
+                                 const Verification& v, const VerificationTolerances& tolerances);
+
 /// m beyond a sphere's surface within which verification looks for occupied voxels.
 inline constexpr double kObstacleReach = 0.3;
 
@@ -63,6 +123,12 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
 Verification verify_motion(const OcpProblem& problem, double period,
                            const std::vector<std::vector<Eigen::VectorXd>>& q,
                            const std::vector<std::vector<Eigen::VectorXd>>& qd);
+
+/// The robots standing at q (per robot, size nq) checked as a plan at rest there would be: within
+/// the limits, the sphere distances (self and inter-robot), the obstacle clearance, the grasps'
+/// error against their offsets (those of `problem`: as at its starts unless given). Targets are
+/// not checked. Throws tandem::Error for wrong sizes.
+Verification verify_configuration(const OcpProblem& problem, const std::vector<Eigen::VectorXd>& q);
 
 /// The transcription's interpolant at time t (s, within [0, t_opt]): positions, velocities and
 /// accelerations of robot r. Trapezoidal: accelerations linear between knots, velocities their
