@@ -52,8 +52,8 @@ PlannerConfig load_planner_config(const std::string& file) {
     rp->allow_keys({"period", "deadline_fraction", "cold_time_limit", "min_horizon",
                     "state_timeout", "position_band", "velocity_band", "position_slack",
                     "velocity_slack", "goal_position_tolerance", "goal_orientation_tolerance",
-                    "settle_time", "status_period", "obstacle_tolerance", "map_replan_budget",
-                    "map_replan_attempts"});
+                    "goal_velocity_tolerance", "settle_time", "status_period", "obstacle_tolerance",
+                    "map_replan_budget", "map_replan_attempts"});
     ReplannerSettings& s = c.replan;
     for (auto [key, value, lo, hi] :
          {std::tuple{"period", &s.period, 1e-3, 10.0},
@@ -67,6 +67,7 @@ PlannerConfig load_planner_config(const std::string& file) {
           {"velocity_slack", &s.velocity_slack, 0.0, 1.0},
           {"goal_position_tolerance", &s.goal_position_tolerance, 1e-9, 1.0},
           {"goal_orientation_tolerance", &s.goal_orientation_tolerance, 1e-9, 3.2},
+          {"goal_velocity_tolerance", &s.goal_velocity_tolerance, 1e-9, 10.0},
           {"settle_time", &s.settle_time, 0.0, 600.0},
           {"status_period", &s.status_period, 1e-3, 600.0},
           {"obstacle_tolerance", &s.obstacle_tolerance, 0.0, 1.0},

@@ -64,6 +64,7 @@ double collision_rows(const dynamics::Model& model, dynamics::Workspace& ws, con
   };
   const auto& self = o.collision->self_groups;
   for (const auto& [ga, gb] : o.collision->self_pairs) {
+    if (!o.self_collision) break;
     const auto& A = self[static_cast<size_t>(ga)];
     const auto& B = self[static_cast<size_t>(gb)];
     for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
@@ -88,6 +89,19 @@ double collision_rows(const dynamics::Model& model, dynamics::Workspace& ws, con
         J.row(rows++) = n.transpose() * Jp;
       }
     }
+  if (o.obstacles) {
+    ObstacleDistance nearest;
+    for (const auto& group : self)
+      for (const auto& sphere : group.spheres) {
+        const Eigen::Vector3d c =
+            dynamics::frame_placement(model, ws, group.frame).act_point(sphere.center);
+        const double beyond = sphere.radius + o.obstacle_margin;
+        o.obstacles->distance(c, beyond + o.clearance, nearest);
+        if (nearest.box < 0 || !add(nearest.distance - beyond)) continue;
+        dynamics::point_jacobian(model, ws, group.frame, sphere.center, Jp);
+        J.row(rows++) = nearest.gradient.transpose() * Jp;
+      }
+  }
   e.conservativeResize(rows);
   J.conservativeResize(rows, Eigen::NoChange);
   return least;

@@ -25,6 +25,7 @@
 #include "tandem/kkt/ldlt.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/pose_error.hpp"
+#include "tandem/planner/reachability.hpp"
 #include "tandem/planner/verification.hpp"
 
 namespace tandem::planner {
@@ -1587,75 +1588,28 @@ dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t
   return offset;
 }
 
-namespace {
-
-// Inverse kinematics for the guess moves the joints that are quick to move: a joint's step
-// costs 1 / its acceleration limit, so a redundant robot reaches with its arm rather than its
-// platform, as the time-optimal motion does.
-IkOptions guess_ik_options(const description::RobotDescription& robot) {
-  IkOptions o;
-  o.joint_weights = robot.acceleration_limits.cwiseInverse();
-  return o;
-}
-
-// q with each joint that turns a full circle or more within its limits moved by whole turns as
-// near to `reference` as the limits allow: a goal's configuration is then the one of least
-// motion, and robots do not wind up towards their limits goal after goal.
-Eigen::VectorXd nearest_turns(const dynamics::Model& model, Eigen::VectorXd q,
-                              const Eigen::VectorXd& reference) {
-  for (int j = 0; j < model.nv(); ++j) {
-    const auto& joint = model.joint(j);
-    if (joint.type != dynamics::JointType::kRevolute ||
-        !(joint.continuous || joint.upper - joint.lower >= 2.0 * M_PI))
-      continue;
-    const double turns = std::round((reference[j] - q[j]) / (2.0 * M_PI));
-    for (double k : {turns, turns - 1.0, turns + 1.0}) {
-      const double v = q[j] + 2.0 * M_PI * k;
-      if (v >= joint.lower && v <= joint.upper &&
-          std::abs(v - reference[j]) < std::abs(q[j] - reference[j]) + 1e-12)
-        q[j] = v;
+std::vector<std::vector<FrameTarget>> inverse_kinematics_targets(const OcpProblem& problem) {
+  const auto& robots = problem.robots;
+  std::vector<std::vector<FrameTarget>> targets(robots.size());
+  for (size_t i = 0; i < robots.size(); ++i) targets[i] = robots[i].targets;
+  for (const Grasp& grasp : problem.grasps) {
+    const GraspHolder& first = grasp.holders.front();
+    for (size_t h = 1; h < grasp.holders.size(); ++h) {
+      const dynamics::SE3 offset = grasp_offset(problem, grasp, h);
+      for (const auto& t : robots[static_cast<size_t>(first.robot)].targets) {
+        if (t.frame != first.frame) continue;
+        FrameTarget derived = t;
+        derived.frame = grasp.holders[h].frame;
+        derived.pose.p = t.pose.p + t.pose.R * offset.p;
+        derived.pose.R = t.pose.R * offset.R;
+        targets[static_cast<size_t>(grasp.holders[h].robot)].push_back(derived);
+      }
     }
   }
-  return q;
+  return targets;
 }
 
-// The inter-robot spheres of a robot at q, in world coordinates: what the robots after it keep
-// clear of in the guess's inverse kinematics.
-void add_world_spheres(const description::RobotDescription& robot, const Eigen::VectorXd& q,
-                       std::vector<dynamics::Sphere>& out) {
-  dynamics::Workspace ws(*robot.model);
-  dynamics::forward_kinematics(*robot.model, ws, q);
-  for (const auto& group : robot.collision.inter_robot_groups)
-    for (const auto& sphere : group.spheres)
-      out.push_back(
-          {dynamics::frame_placement(*robot.model, ws, group.frame).act_point(sphere.center),
-           sphere.radius});
-}
-
-// The guess's inverse kinematics: collision-aware (the robot's self pairs, and the robots
-// solved before it where they are then), its arm drawn towards its home posture in the null
-// space of the targets (the platform joints stay free: where the platform goes is the
-// motion's). Without a collision-free solution, one that collides: Ipopt moves it out.
-IkResult guess_ik(const description::RobotDescription& robot, dynamics::Workspace& ws,
-                  const std::vector<FrameTarget>& targets, const Eigen::VectorXd& seed,
-                  std::vector<dynamics::Sphere> world) {
-  const auto& model = *robot.model;
-  IkOptions o = guess_ik_options(robot);
-  o.collision = &robot.collision;
-  o.world_spheres = std::move(world);
-  if (robot.home) {
-    o.posture = nearest_turns(model, *robot.home, seed);
-    o.posture_weights = Eigen::VectorXd::Ones(model.nv());
-    for (const int j : robot.platform_joints) o.posture_weights[j] = 0.0;
-  }
-  IkResult ik = solve_ik(model, ws, targets, seed, o);
-  if (!ik.converged) {
-    o.collision = nullptr;
-    ik = solve_ik(model, ws, targets, seed, o);
-  }
-  ik.q = nearest_turns(model, ik.q, seed);
-  return ik;
-}
+namespace {
 
 // With grasps, a joint-space blend would tear the workpiece apart: the holding robots follow
 // instead each first holder's TCP along a smooth pose blend (positions on a line, rotations on
@@ -1771,27 +1725,12 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
     failed.message = "no target";
     return nullptr;
   }
-  // IK targets: each robot's own, and those that grasps derive from their first holder's.
-  std::vector<std::vector<FrameTarget>> ik_targets(robots.size());
-  for (size_t i = 0; i < robots.size(); ++i) ik_targets[i] = robots[i].targets;
   std::vector<std::pair<int, int>> held;
   for (size_t g = 0; g < problem.grasps.size(); ++g) {
     failed.message = describe_grasp_problem(problem, g, held);
     if (!failed.message.empty()) return nullptr;
-    const Grasp& grasp = problem.grasps[g];
-    const GraspHolder& first = grasp.holders.front();
-    for (size_t h = 1; h < grasp.holders.size(); ++h) {
-      const dynamics::SE3 offset = grasp_offset(problem, grasp, h);
-      for (const auto& t : robots[static_cast<size_t>(first.robot)].targets) {
-        if (t.frame != first.frame) continue;
-        FrameTarget derived = t;
-        derived.frame = grasp.holders[h].frame;
-        derived.pose.p = t.pose.p + t.pose.R * offset.p;
-        derived.pose.R = t.pose.R * offset.R;
-        ik_targets[static_cast<size_t>(grasp.holders[h].robot)].push_back(derived);
-      }
-    }
   }
+  const std::vector<std::vector<FrameTarget>> ik_targets = inverse_kinematics_targets(problem);
   std::vector<std::vector<Eigen::VectorXd>> q_goal(robots.size());
   for (size_t i = 0; i < robots.size(); ++i) {
     const auto& r = robots[i];
@@ -1811,7 +1750,8 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
       if (settings.inter_robot_collision)
         for (size_t before = 0; before < i; ++before)
           add_world_spheres(*robots[before].robot, q_goal[before][static_cast<size_t>(w)], world);
-      const IkResult ik = guess_ik(*r.robot, ws, at_w, seed, std::move(world));
+      const IkResult ik =
+          guess_ik(*r.robot, settings, problem.obstacles.get(), ws, at_w, seed, std::move(world));
       if (!ik.converged) {
         std::ostringstream s;
         s << "robot '" << r.robot->name << "': waypoint " << w
@@ -1875,27 +1815,6 @@ void set_start_options(Ipopt::IpoptApplication& app, const OcpSettings& settings
   app.Options()->SetNumericValue("warm_start_mult_bound_push", 1e-9);
   app.Options()->SetNumericValue("mu_init", warm ? warm_mu : settings.barrier_init);
   app.Options()->SetIntegerValue("max_iter", max_iterations);
-}
-
-// Why a verified solution may not be called solved, "" when it may.
-std::string acceptance_failure(const OcpProblem& problem, const OcpSettings& settings,
-                               const Verification& v) {
-  std::ostringstream s;
-  if (v.max_bound_violation > 1e-6)
-    s << "verification: " << v.bound_where << " beyond its limit by " << v.max_bound_violation;
-  else if (v.min_collision_distance < settings.collision_margin - settings.start_overlap - 1e-6)
-    s << "verification: collision, " << v.collision_where << " at " << v.min_collision_distance
-      << " m";
-  else if (problem.obstacles && v.min_obstacle_clearance < settings.obstacle_margin - 2e-3)
-    s << "verification: obstacle clearance " << v.min_obstacle_clearance
-      << " m: " << v.obstacle_where;
-  else if (v.max_grasp_position_error > 1e-3 || v.max_grasp_orientation_error > 1e-3)
-    s << "verification: grasp error " << v.max_grasp_position_error << " m, "
-      << v.max_grasp_orientation_error << " rad at " << v.grasp_where;
-  else if (v.terminal_position_error > 1e-4 || v.terminal_orientation_error > 1e-3)
-    s << "verification: the plan ends " << v.terminal_position_error << " m, "
-      << v.terminal_orientation_error << " rad from its targets";
-  return s.str();
 }
 
 // Tandem's LDL^T with the exact Hessian, MUMPS with the quasi-Newton one (FD, multiple
@@ -2023,8 +1942,8 @@ struct OcpSolver::Impl {
   // that does not verify is not solved.
   void verify_and_refine(OcpSolution& solution, std::chrono::steady_clock::time_point start) {
     for (int round = 0;; ++round) {
-      const std::string failure =
-          acceptance_failure(problem, settings, verify(problem, solution, 10, fd()));
+      const std::string failure = verification_failure(
+          problem, settings, verify(problem, solution, 10, fd()), settings.acceptance);
       const std::vector<int> intervals = nlp->phase_intervals();
       std::vector<int> wanted = intervals;
       for (size_t p = 0; p < wanted.size(); ++p) {
@@ -2145,6 +2064,15 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   solution.setup_time = setup_time;
   solution.guess = std::make_shared<const OcpSolution>(s.nlp->trajectory(guess.data()));
   if (solution.status == OcpStatus::kSolved) s.verify_and_refine(solution, start);
+  // A failure is said as unreachable when no collision-free configuration at the targets is
+  // found at all: no solver could do better.
+  if (solution.status == OcpStatus::kSolverFailed) {
+    const std::string why = unreachable_reason(s.problem, s.settings);
+    if (!why.empty()) {
+      solution.status = OcpStatus::kUnreachable;
+      solution.message = why + " (" + solution.message + ")";
+    }
+  }
   return solution;
 }
 

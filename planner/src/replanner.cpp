@@ -65,6 +65,7 @@ void target_error(const OcpRobot& r, const Eigen::VectorXd& q, int w, double& po
 }  // namespace
 
 OcpSettings replanning(OcpSettings s) {
+  s.acceptance = VerificationTolerances{};
   s.limit_scale = 0.95;
   s.position_margin = 1e-3;
   s.start_overlap = 2e-3;
@@ -243,6 +244,7 @@ void Replanner::on_goal(const tandem::goal_t& msg) {
   goal_ = std::move(goal);
   goal_id_ = msg.goal_id;
   pending_ = true;
+  goal_attempts_ = 0;
   map_attempts_ = 0;  // the new goal is solved with the map in force
   state_ = Status::PLANNING;
 }
@@ -293,10 +295,37 @@ void Replanner::solve_new_goal() {
   int phases = 1;
   for (const OcpRobot& r : problem.robots)
     for (const FrameTarget& t : r.targets) phases = std::max(phases, t.waypoint + 1);
+  // Where the plan starts: on the plan in force, while its robots follow it, where they will be
+  // when the solve is done (the first knot after its budget; the plan's end, at rest and on its
+  // grasps, once it has run out), moved by what of the tracking error lies beyond the bands. A
+  // goal sent while the robots move is then planned from where they will be, not from where
+  // they were, and one sent right after REACHED from rest rather than from the last
+  // centimetres per second of settling (a third of such cooperative solves failed).
+  double budget = settings_.cold_time_limit;
+  int64_t start_utime = -1;  // fixed by the plan in force; else when the solve is done,
+  int64_t earliest = now_;   // but not before the plan in force has ended
+  const double now = 1e-6 * static_cast<double>(now_ - plan_start_);
+  const bool on_plan = plan_.times.size() > 0 && now >= 0.0 && states_in_plan();
+  std::vector<Eigen::VectorXd> q0, qd0;
+  if (on_plan) {
+    if (now < plan_.t_opt) {
+      const double last = cold_times_.empty() ? settings_.period : cold_times_.back();
+      budget = std::clamp(settings_.map_replan_budget * last * std::ldexp(1.0, goal_attempts_),
+                          settings_.period, settings_.cold_time_limit);
+    }
+    const double start = knot_after(now + budget);
+    if (start < plan_.t_opt) {
+      start_utime = plan_start_ + static_cast<int64_t>(std::llround(start * 1e6));
+    } else {
+      budget = settings_.cold_time_limit;
+      earliest = plan_start_ + static_cast<int64_t>(std::llround(plan_.t_opt * 1e6));
+    }
+    predict_starts(now, std::min(start, plan_.t_opt), q0, qd0);
+  }
   for (size_t r = 0; r < robots_.size(); ++r) {
     OcpRobot& entry = problem.robots[r];
-    entry.q0 = states_[r].q;
-    entry.qd0 = states_[r].qd;
+    entry.q0 = on_plan ? q0[r] : states_[r].q;
+    entry.qd0 = on_plan ? qd0[r] : states_[r].qd;
     if (!entry.targets.empty() || follows[r]) continue;
     // A robot the goal does not name stays where it is, in the problem for its collisions.
     dynamics::Workspace ws(*robots_[r]->model);
@@ -316,7 +345,8 @@ void Replanner::solve_new_goal() {
       speed = std::max(speed, states_[r].qd.cwiseAbs().maxCoeff());
     }
     if (position <= settings_.goal_position_tolerance &&
-        orientation <= settings_.goal_orientation_tolerance && speed <= settings_.velocity_band) {
+        orientation <= settings_.goal_orientation_tolerance &&
+        speed <= settings_.goal_velocity_tolerance) {
       state_ = Status::IDLE;
       status(Status::REACHED, who + " reached: the robots are at rest " + str(position) + " m, " +
                                   str(orientation) + " rad from its targets");
@@ -340,16 +370,29 @@ void Replanner::solve_new_goal() {
       if (!seeded) break;
       first_error = error;
     }
-    s = solver_.solve(problem, settings_.cold_time_limit);
+    s = solver_.solve(problem, budget - spent - (start_utime >= 0 ? kLatency : 0.0));
     cold_times_.push_back(s.setup_time + s.solve_time);
     spent += s.setup_time + s.solve_time;
-    // The robots kept their clock running while it solved: the plan starts when it can arrive.
-    const int64_t start = now_ + static_cast<int64_t>(std::llround((spent + kLatency) * 1e6));
-    error =
-        s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s, start, msg) : s.message;
-    if (error.empty() || s.status == OcpStatus::kInvalidStart) break;
+    // The robots kept their clock running while it solved: the plan starts when it can arrive
+    // (on the plan in force: at the knot it was solved for, which the budget kept it ahead of).
+    const int64_t arrival = now_ + static_cast<int64_t>(std::llround((spent + kLatency) * 1e6));
+    const int64_t start = start_utime >= 0 ? start_utime : std::max(arrival, earliest);
+    if (s.status == OcpStatus::kSolved && arrival > start)
+      error = "solved too late for the robots in motion";
+    else
+      error =
+          s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s, start, msg) : s.message;
+    if (error.empty() || s.status == OcpStatus::kInvalidStart || spent >= budget) break;
   }
   last_solve_ = s;
+  // A goal planned from the robots in motion that ran out of its budget is tried again from
+  // later on the plan in force, with twice the budget (map_replan_attempts times).
+  if (!error.empty() && start_utime >= 0 && spent >= budget - kLatency &&
+      ++goal_attempts_ < settings_.map_replan_attempts) {
+    pending_ = true;
+    report(who + ": " + error + "; again with " + str(2.0 * budget) + " s");
+    return;
+  }
   if (!error.empty()) {
     state_ = Status::FAILED;
     status(state_, who + ": " + error +
@@ -587,26 +630,12 @@ std::string Replanner::check_plan(const OcpProblem& problem, const OcpSolution& 
     with_map = problem;
     with_map.obstacles = map_;
   }
-  const Verification v =
-      verify(problem.obstacles == map_ ? problem : with_map, plan, 10, /*torques=*/false);
-  if (v.max_bound_violation > 1e-6)
-    return "verification: " + v.bound_where + " beyond its limit by " + str(v.max_bound_violation);
-  // The start is a measured state, allowed start_overlap inside the margin (the knots after
-  // it keep the margin).
-  if (v.min_collision_distance <
-      settings_.ocp.collision_margin - settings_.ocp.start_overlap - 1e-6)
-    return "verification: collision, " + v.collision_where + " at " +
-           str(v.min_collision_distance) + " m";
-  if (v.min_obstacle_clearance < settings_.ocp.obstacle_margin - settings_.obstacle_tolerance)
-    return "verification: obstacle clearance " + str(v.min_obstacle_clearance) +
-           " m, below the margin " + str(settings_.ocp.obstacle_margin) +
-           " m: " + v.obstacle_where + " (" + map_->source() + ")";
-  if (v.max_grasp_position_error > 1e-3 || v.max_grasp_orientation_error > 1e-3)
-    return "verification: grasp error " + str(v.max_grasp_position_error) + " m, " +
-           str(v.max_grasp_orientation_error) + " rad at " + v.grasp_where;
-  if (v.terminal_position_error > 1e-4 || v.terminal_orientation_error > 1e-3)
-    return "verification: the plan ends " + str(v.terminal_position_error) + " m, " +
-           str(v.terminal_orientation_error) + " rad from its targets";
+  const OcpProblem& checked = problem.obstacles == map_ ? problem : with_map;
+  VerificationTolerances tolerances = settings_.ocp.acceptance;
+  tolerances.obstacle = settings_.obstacle_tolerance;
+  const std::string failure = verification_failure(
+      checked, settings_.ocp, verify(checked, plan, 10, /*torques=*/false), tolerances);
+  if (!failure.empty()) return failure;
   msg = trajectory_message(problem, plan, plan_id_ + 1, goal_id_, now_, start_utime);
   msg.utime = now_;
   const int bytes = static_cast<int>(messaging::encode_to_vector(msg).size());
@@ -631,21 +660,26 @@ void Replanner::publish_plan(const OcpProblem& problem, const OcpSolution& plan,
 void Replanner::check_reached() {
   const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
   if (elapsed < plan_.t_opt) return;
-  double position = 0.0, orientation = 0.0;
+  double position = 0.0, orientation = 0.0, speed = 0.0;
   const OcpProblem& problem = solver_.problem();
   const int last = static_cast<int>(plan_.phase_durations.size()) - 1;
-  for (size_t r = 0; r < robots_.size(); ++r)
+  for (size_t r = 0; r < robots_.size(); ++r) {
     target_error(problem.robots[r], states_[r].q, last, position, orientation);
-  const std::string errors = str(position) + " m, " + str(orientation) + " rad";
+    speed = std::max(speed, states_[r].qd.cwiseAbs().maxCoeff());
+  }
+  const std::string errors =
+      str(position) + " m, " + str(orientation) + " rad from its targets, joints at " + str(speed);
   const std::string who = "goal " + std::to_string(goal_id_);
+  // Reached: at the targets and at rest.
   if (position <= settings_.goal_position_tolerance &&
-      orientation <= settings_.goal_orientation_tolerance) {
-    status(Status::REACHED, who + " reached: " + errors + " from its targets");
+      orientation <= settings_.goal_orientation_tolerance &&
+      speed <= settings_.goal_velocity_tolerance) {
+    status(Status::REACHED, who + " reached: " + errors);
     state_ = Status::IDLE;
   } else if (elapsed > plan_.t_opt + settings_.settle_time) {
     state_ = Status::FAILED;
     status(state_, who + " not reached " + str(settings_.settle_time) +
-                       " s after its plan ended: " + errors + " from its targets");
+                       " s after its plan ended: " + errors);
   }
 }
 

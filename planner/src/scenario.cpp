@@ -101,7 +101,8 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
                 "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
                 "self_collision", "collision_margin", "screening_distance", "limit_scale",
                 "position_margin", "warm_max_iterations", "obstacle_margin", "start_overlap",
-                "linear_solver"});
+                "linear_solver", "max_interval", "max_refinements", "max_phase_intervals",
+                "stall_window"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -158,6 +159,10 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("warm_max_iterations")) s.warm_max_iterations = v->as_int(1, 100000);
   if (auto v = f.optional("obstacle_margin")) s.obstacle_margin = v->as_double(0.0, 1.0);
   if (auto v = f.optional("start_overlap")) s.start_overlap = v->as_double(0.0, 0.1);
+  if (auto v = f.optional("max_interval")) s.max_interval = v->as_double(0.0, 60.0);
+  if (auto v = f.optional("max_refinements")) s.max_refinements = v->as_int(0, 10);
+  if (auto v = f.optional("max_phase_intervals")) s.max_phase_intervals = v->as_int(2, 1000);
+  if (auto v = f.optional("stall_window")) s.stall_window = v->as_int(0, 100000);
 }
 
 namespace {

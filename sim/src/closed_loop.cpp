@@ -104,9 +104,11 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   int64_t goal_id = 0;
   bool goal_due = false;
   bool last_outcome = false;  ///< the outcome of the last goal is in
+  double planned_at = -1.0;   ///< s of simulated time of the current goal's first plan
   messaging::CheckedSubscriber<tandem::trajectory_t> plans(
       lcm, planner::PlannerChannels{}.trajectory,
       [&](const tandem::trajectory_t& msg, const std::string&) {
+        if (msg.goal_id == goal_id && planned_at < 0.0) planned_at = robots.time();
         if (result.plans++ == 0)
           result.first_plan_wall = std::chrono::duration<double>(Clock::now() - goal_sent).count();
         result.largest_message = std::max(
@@ -135,7 +137,8 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
           }
           goal_due = goal_id < options.goals;
           last_outcome = !goal_due;
-          result.reached = last_outcome && result.goals_reached == options.goals;
+          result.reached =
+              last_outcome && result.goals_reached + result.goals_preempted == options.goals;
         }
         if (failed && !options.keep_going) last_outcome = true;
       },
@@ -149,9 +152,15 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   double stop_at = options.timeout;
   const planner::OcpProblem back = return_problem(scenario.problem);
   while (robots.time() < stop_at) {
+    if (options.preempt_after >= 0.0 && goal_id < options.goals && planned_at >= 0.0 &&
+        !last_outcome && robots.time() >= planned_at + options.preempt_after) {
+      ++result.goals_preempted;
+      goal_due = true;
+    }
     if ((!sent && robots.time() >= options.goal_time) || goal_due) {
       ++goal_id;
       goal_due = false;
+      planned_at = -1.0;
       const tandem::goal_t goal = planner::goal_message(
           goal_id % 2 == 1 ? scenario.problem : back, goal_id,
           options.robots.start_utime + static_cast<int64_t>(robots.time() * 1e6));
@@ -168,8 +177,9 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
       epochs.push_back({q.front().size(), robots.time(), maps.last()});
     daemon.spin_once(0);
     const double t = robots.time();
-    // A soak run of many goals records nothing: its memory figure is the daemon's.
-    if (options.goals == 1 && std::abs(t / sample - std::round(t / sample)) < 1e-6)
+    // A soak run of goal after goal records nothing: its memory figure is the daemon's.
+    if ((options.goals == 1 || options.preempt_after >= 0.0) &&
+        std::abs(t / sample - std::round(t / sample)) < 1e-6)
       for (size_t r = 0; r < robots.size(); ++r) {
         q[r].push_back(robots.robot(r).q());
         qd[r].push_back(robots.robot(r).qd());

@@ -1,6 +1,7 @@
 // OcpSolver: warm re-solves of a moving problem (the receding-horizon use of the OCP).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "tandem/dynamics/kinematics.hpp"
@@ -8,6 +9,7 @@
 #include "tandem/planner/replanner.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
+#include "test_problems.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -143,6 +145,66 @@ TEST_F(AcceptedReach, StopsAtItsDeadlineAndKeepsTheAcceptedSolution) {
   states_at(cold, 0.15, q, qd);
   const OcpSolution next = solver.resolve(q, qd, 0.15, 0.0);
   EXPECT_EQ(next.status, OcpStatus::kSolved) << next.message;
+}
+
+// Robot A's platform crosses 3.6 m and turns a quarter: a plan of seconds. On 10 intervals its
+// knots keep the limits and spheres while between them the motion does not (up to 0.4 s an
+// interval); the solver refines the grid until verification finds nothing, or else does not
+// call the plan solved.
+OcpProblem long_reach(const description::RobotDescription& robot) {
+  return {{{&robot,
+            *robot.home,
+            {{robot.tcp_frames[0], test::reach_from_home(robot, {3.0, 2.0, 0.0}, M_PI / 2)}}}},
+          {}};
+}
+
+TEST(OcpSolver, RefinesTheGridOfALongPlanUntilItVerifies) {
+  const auto robot = test::robot("robot_a");
+  OcpSettings settings;
+  settings.intervals = 10;
+  const OcpSolution s = solve_ocp(long_reach(robot), settings);
+  ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+  EXPECT_GE(s.refinements, 1);
+  EXPECT_GT(s.t_opt, 3.0);
+  // Every interval within max_interval, and the plan verified between its knots.
+  const int intervals = static_cast<int>(s.times.size()) - 1;
+  EXPECT_GE(intervals, static_cast<int>(std::ceil(s.t_opt / settings.max_interval - 1e-9)));
+  EXPECT_EQ(verification_failure(long_reach(robot), settings, verify(long_reach(robot), s),
+                                 offline_tolerances()),
+            "");
+}
+
+// robot_a_waypoints on 4 intervals a phase: between the knots the wrist passes through the
+// shoulder. Refined, it verifies; without refinement it is not called solved.
+TEST(OcpSolver, RefinesACoarsePlanThatFailsVerificationOrDoesNotCallItSolved) {
+  const Scenario coarse = load_scenario(std::string(TANDEM_SOURCE_DIR) +
+                                        "/test/data/scenarios/robot_a_waypoints_coarse.yaml");
+  ASSERT_EQ(coarse.settings.max_refinements, 0);
+  const OcpSolution s = solve_ocp(coarse.problem, coarse.settings);
+  EXPECT_EQ(s.status, OcpStatus::kNotVerified);
+  EXPECT_EQ(s.message.rfind("verification: ", 0), 0u) << s.message;
+  OcpSettings refining = coarse.settings;
+  refining.max_refinements = OcpSettings{}.max_refinements;
+  const OcpSolution refined = solve_ocp(coarse.problem, refining);
+  ASSERT_EQ(refined.status, OcpStatus::kSolved) << refined.message;
+  EXPECT_GE(refined.refinements, 1);
+  EXPECT_GT(refined.times.size(), s.times.size());
+}
+
+// A stall of Tandem's LDL^T goes on with MUMPS from where it stopped: forced here by a window
+// of one iteration, the solve ends where MUMPS alone ends.
+TEST(OcpSolver, AStallGoesOnWithMumpsToTheSameOptimum) {
+  const Scenario sc = scenario("robot_a_point_to_point");
+  OcpSettings stalling = sc.settings, mumps = sc.settings;
+  stalling.stall_window = 1;
+  mumps.linear_solver = LinearSolver::kMumps;
+  const OcpSolution a = solve_ocp(sc.problem, stalling);
+  const OcpSolution b = solve_ocp(sc.problem, mumps);
+  ASSERT_EQ(a.status, OcpStatus::kSolved) << a.message;
+  ASSERT_EQ(b.status, OcpStatus::kSolved) << b.message;
+  EXPECT_GE(a.stalls, 1);
+  EXPECT_EQ(b.stalls, 0);
+  EXPECT_NEAR(a.t_opt, b.t_opt, 1e-4 * b.t_opt);  // both within Ipopt's tol of it
 }
 
 TEST(OcpSolver, RefusesBadStarts) {

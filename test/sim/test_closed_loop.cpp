@@ -99,6 +99,30 @@ TEST(ClosedLoop, TheCooperativePanel) {
   EXPECT_LT(r.largest_message, 65000) << "one UDP datagram";
 }
 
+// A goal sent while the robots carry the panel (the way back, 0.4 s into the first plan): it is
+// planned from where the robots will be on the plan in force when it is solved, and reached at
+// rest, within the limits, without collision and on the grasp throughout.
+TEST(ClosedLoop, ACooperativeGoalSentWhileTheRobotsMove) {
+  const auto s = scenario("cooperative_panel");
+  ClosedLoopOptions o = options_for(s);
+  o.goals = 2;
+  o.preempt_after = 0.4;
+  const ClosedLoopResult r = run_closed_loop(s, o);
+  EXPECT_TRUE(r.reached) << r.outcome;
+  EXPECT_EQ(r.goals_preempted, 1);
+  EXPECT_EQ(r.goals_reached, 1);
+  EXPECT_TRUE(r.failure.empty()) << r.failure;
+  EXPECT_LE(r.executed.max_bound_violation, 1e-6) << r.executed.bound_where;
+  EXPECT_GE(r.executed.min_collision_distance, -1e-3) << r.executed.collision_where;
+  EXPECT_LE(r.executed.max_grasp_position_error, 1e-3);
+  EXPECT_LE(r.executed.max_grasp_orientation_error, 1e-2);
+  EXPECT_TRUE(r.robot_errors.empty()) << r.robot_errors.front();
+  const auto reached = std::find_if(r.statuses.begin(), r.statuses.end(), [](const auto& m) {
+    return m.find("goal 2 reached") != std::string::npos;
+  });
+  ASSERT_NE(reached, r.statuses.end());
+}
+
 TEST(ClosedLoop, GoalAfterGoalWithoutGrowingMemory) {
   const auto s = scenario("robot_a_point_to_point");
   ClosedLoopOptions o = options_for(s);

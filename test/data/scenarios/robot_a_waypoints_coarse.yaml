@@ -18,3 +18,5 @@ ocp:
   intervals: 4
   cost: time_and_effort
   effort_weight: 1.0e-8
+  max_refinements: 0   # no finer grid: the plan as solved on its 4 intervals
+  max_interval: 0

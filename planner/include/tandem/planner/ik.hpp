@@ -9,6 +9,7 @@
 #include "tandem/description/robot.hpp"
 #include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/workspace.hpp"
+#include "tandem/planner/obstacle_map.hpp"
 
 namespace tandem::planner {
 
@@ -36,8 +37,13 @@ struct IkOptions {
   /// collisions. A guess through the robot itself sent Ipopt to a 12 s local optimum where a
   /// 2 s motion exists.
   const dynamics::CollisionModel* collision = nullptr;
+  bool self_collision = true;                   ///< false: only the inter-robot and obstacle rows
   std::vector<dynamics::Sphere> world_spheres;  ///< centres in world coordinates
-  double clearance = 0.02;                      ///< m
+  /// Occupied space that the robot's self-collision spheres keep obstacle_margin from (null:
+  /// none); the clearance is counted beyond that margin.
+  const ObstacleMap* obstacles = nullptr;
+  double obstacle_margin = 0.0;  ///< m
+  double clearance = 0.02;       ///< m
   /// A configuration (size nv) that the robot moves towards in the null space of its targets,
   /// per joint with posture_weights (size nv; 0: that joint free); empty: none. A redundant
   /// robot then keeps its posture goal after goal instead of drifting.

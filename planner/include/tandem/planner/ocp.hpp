@@ -83,6 +83,10 @@ struct OcpProblem {
 /// keeps, its offsets or else as at the robots' starts. Throws tandem::Error for bad indices.
 dynamics::SE3 grasp_offset(const OcpProblem& problem, const Grasp& grasp, size_t holder);
 
+/// Per robot, the TCP poses inverse kinematics must reach: its own targets and those its grasps
+/// derive from their first holder's (offsets as grasp_offset). The grasps must be valid.
+std::vector<std::vector<FrameTarget>> inverse_kinematics_targets(const OcpProblem& problem);
+
 /// How the OCP becomes an NLP.
 enum class Transcription {
   kTrapezoidal,  ///< direct collocation (DC), trapezoidal defects
@@ -112,6 +116,33 @@ enum class DynamicsModel {
   kForwardDynamics,  ///< FD (eq. 9): platform joints by acceleration, the others by torque through
                      ///< the forward dynamics
 };
+
+/// How far a verified plan may stray from its problem and still be called solved
+/// (verification_failures, verification.hpp). The defaults are the daemon's
+/// (Replanner::check_plan), whose OCP keeps the knots within limit_scale = 95 % of the velocity and
+/// acceleration limits and leaves the rest to what bulges between knots.
+struct VerificationTolerances {
+  double position = 1e-6;  ///< m or rad beyond a position limit
+  /// Beyond a velocity or acceleration limit, as a fraction of it.
+  double rate = 1e-6;
+  /// m below collision_margin - start_overlap, every sample: a plan that starts a little inside
+  /// the margin (a measured start) stays there for a while.
+  double collision = 1e-6;
+  /// m below obstacle_margin (ReplannerSettings::obstacle_tolerance: corners cut between knots).
+  double obstacle = 0.002;
+  double grasp_position = 1e-3, grasp_orientation = 1e-3;        ///< m, rad
+  double terminal_position = 1e-4, terminal_orientation = 1e-3;  ///< m, rad
+  /// FD only (its OCP keeps the efforts of the joints it drives by effort; INT's torques are
+  /// unconstrained): beyond the effort limits, as a fraction of them (Verification::
+  /// max_effort_ratio, which needs a verification with torques).
+  double torque = 1e-6;
+};
+
+/// The tolerances of a plan solved at the robots' own limits (limit_scale 1, as the shipped
+/// scenarios are), for `tandem solve` and the benchmarks. Between knots, velocities bulge past
+/// what the knots keep and spheres cut the corners of active pairs; bench/README.md has the
+/// measurements these bounds come from.
+VerificationTolerances offline_tolerances();
 
 struct OcpSettings {
   Transcription transcription = Transcription::kTrapezoidal;
@@ -195,6 +226,10 @@ struct OcpSettings {
   double max_interval = 0.1;
   int max_refinements = 2;
   int max_phase_intervals = 160;
+  /// What a cold solve's plan, verified at 10x the grid, must meet to be called solved (else
+  /// the grid is refined, or its status is kNotVerified): offline_tolerances() for plans at the
+  /// robots' own limits; replanning() sets the daemon's.
+  VerificationTolerances acceptance = offline_tolerances();
   /// Iterations without the optimality error halving after which Tandem's LDL^T is taken for
   /// stalled and MUMPS goes on from its iterate (0: never).
   int stall_window = 30;

@@ -63,6 +63,9 @@ struct ReplannerSettings {
   double velocity_slack = 0.05;
   double goal_position_tolerance = 1e-3;     ///< m: the goal is reached within it
   double goal_orientation_tolerance = 1e-2;  ///< rad
+  /// rad/s or m/s, every joint: the goal is reached at rest (and a one-waypoint goal the robots
+  /// rest on needs no solve); above the noise of measured velocities.
+  double goal_velocity_tolerance = 5e-3;
   double settle_time = 1.0;       ///< s after a plan's end for the robots to reach the goal
   double status_period = 1.0;     ///< s of robot time between status messages when nothing happens
   int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
@@ -184,7 +187,8 @@ class Replanner {
   int64_t now_ = 0;  ///< us: the newest state's utime
   int8_t state_ = tandem::planner_status_t::IDLE;
   int64_t goal_id_ = 0, plan_id_ = 0;
-  bool pending_ = false;  ///< goal_ accepted, not yet solved
+  bool pending_ = false;   ///< goal_ accepted, not yet solved
+  int goal_attempts_ = 0;  ///< solves of goal_ from the robots in motion that ran out of time
   OcpProblem goal_;
   OcpSolution plan_;                              ///< the plan in force
   OcpProblem plan_problem_;                       ///< and its problem

@@ -60,33 +60,6 @@ struct Verification {
   int samples = 0;  ///< time samples checked
 };
 
-/// How far a verified plan may stray from its problem and still be called solved
-/// (verification_failures). The defaults are the daemon's (Replanner::check_plan), whose OCP
-/// keeps the knots within limit_scale = 95 % of the velocity and acceleration limits and leaves
-/// the rest to what bulges between knots.
-struct VerificationTolerances {
-  double position = 1e-6;  ///< m or rad beyond a position limit
-  /// Beyond a velocity or acceleration limit, as a fraction of it.
-  double rate = 1e-6;
-  /// m below collision_margin - start_overlap, every sample: a plan that starts a little inside
-  /// the margin (a measured start) stays there for a while.
-  double collision = 1e-6;
-  /// m below obstacle_margin (ReplannerSettings::obstacle_tolerance: corners cut between knots).
-  double obstacle = 0.002;
-  double grasp_position = 1e-3, grasp_orientation = 1e-3;        ///< m, rad
-  double terminal_position = 1e-4, terminal_orientation = 1e-3;  ///< m, rad
-  /// FD only (its OCP keeps the efforts of the joints it drives by effort; INT's torques are
-  /// unconstrained): beyond the effort limits, as a fraction of them (Verification::
-  /// max_effort_ratio, which needs a verification with torques).
-  double torque = 1e-6;
-};
-
-/// The tolerances of a plan solved at the robots' own limits (limit_scale 1, as the shipped
-/// scenarios are), for `tandem solve` and the benchmarks. Between knots, velocities bulge past
-/// what the knots keep and spheres cut the corners of active pairs; bench/README.md has the
-/// measurements these bounds come from.
-VerificationTolerances offline_tolerances();
-
 /// One criterion a plan fails.
 struct VerificationFailure {
   /// "bounds" (positions, velocities, accelerations), "collision", "obstacle", "grasp",

@@ -26,6 +26,9 @@ struct ClosedLoopOptions {
   /// Goals sent one after the other, each when the one before is reached: odd ones the
   /// scenario's targets, even ones back to the start (a soak run).
   int goals = 1;
+  /// >= 0: each goal after the first is sent this long (s of simulated time) after the first
+  /// plan of the one before, preempting it while the robots move; < 0: when it is reached.
+  double preempt_after = -1.0;
   double timeout = 30.0;  ///< s of simulated time
   /// After a goal that FAILED, the next one is sent (a soak run counts failures); else the run
   /// ends there.
@@ -44,6 +47,7 @@ struct ClosedLoopResult {
   bool reached = false;  ///< every goal
   int goals_reached = 0;
   int goals_failed = 0;          ///< with keep_going
+  int goals_preempted = 0;       ///< with preempt_after: sent on while the robots moved
   std::string outcome;           ///< the last status message with a text
   std::string failure;           ///< the first FAILED or REJECTED status message, if any
   double time_to_goal = 0.0;     ///< s of simulated time from the first goal to its REACHED
