@@ -241,8 +241,9 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   }
   std::fprintf(f, ",\"result\":{\"status\":\"%s\",\"message\":", status_name(s.status));
   json::string(f, s.message);
-  std::fprintf(f, ",\"ipopt_status\":%d,\"iterations\":%d,\"solve_time\":", s.ipopt_status,
-               s.iterations);
+  std::fprintf(f, ",\"ipopt_status\":%d,\"iterations\":%d,\"refinements\":%d,\"stalls\":%d,"
+               "\"solve_time\":",
+               s.ipopt_status, s.iterations, s.refinements, s.stalls);
   json::number(f, s.solve_time);
   std::fprintf(f, ",\"setup_time\":");
   json::number(f, s.setup_time);
@@ -347,7 +348,8 @@ int solve_command(const Args& args) {
     s.solve_time = times[times.size() / 2];
   }
   std::printf("scenario %s: %s\n", scenario.name.c_str(), status_name(s.status));
-  if (s.status != planner::OcpStatus::kSolved) {
+  // A plan that does not verify is shown with its verification, and not called solved below.
+  if (s.status != planner::OcpStatus::kSolved && s.status != planner::OcpStatus::kNotVerified) {
     std::printf("  %s\n", s.message.c_str());
     if (!json_file.empty()) write_json(json_file, scenario, s, nullptr);
     return 1;
@@ -396,7 +398,7 @@ int solve_command(const Args& args) {
   // Nothing that fails verification is called solved: the trajectory is still written (to look
   // at), never published.
   const std::string failure = planner::verification_failure(scenario.problem, scenario.settings, v,
-                                                            planner::offline_tolerances());
+                                                            scenario.settings.acceptance);
   if (!failure.empty()) {
     std::printf("not verified: %s\n", failure.c_str());
     return 1;

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iterator>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 
@@ -1862,6 +1863,14 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OcpSettings& set
   return app;
 }
 
+// MUMPS (Debian's sequential build) keeps global state: two factorizations at once, on two
+// threads' solvers, ended the process in DMUMPS_LOAD_INIT. Every Ipopt run that may factorize
+// with it holds this.
+std::mutex& mumps_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 }  // namespace
 
 struct OcpSolver::Impl {
@@ -1886,9 +1895,13 @@ struct OcpSolver::Impl {
   // iterate it stalled at, with its multipliers.
   Ipopt::ApplicationReturnStatus optimize(bool reuse, int max_iterations, int& iterations) {
     nlp->stall_window = ldlt ? settings.stall_window : 0;
-    Ipopt::ApplicationReturnStatus status =
-        reuse ? app->ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp))
-              : app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    Ipopt::ApplicationReturnStatus status;
+    {
+      std::unique_lock<std::mutex> lock(mumps_mutex(), std::defer_lock);
+      if (!ldlt) lock.lock();
+      status = reuse ? app->ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp))
+                     : app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    }
     iterations += Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : 0;
     if (status != Ipopt::User_Requested_Stop || !nlp->stalled) return status;
     ++stalls;
@@ -1900,7 +1913,10 @@ struct OcpSolver::Impl {
     nlp->start_from_last_solve();
     nlp->stall_window = 0;
     set_start_options(*fallback, settings, true, max_iterations, settings.warm_barrier_init);
-    status = fallback->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    {
+      const std::lock_guard<std::mutex> lock(mumps_mutex());
+      status = fallback->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(nlp));
+    }
     iterations +=
         Ipopt::IsValid(fallback->Statistics()) ? fallback->Statistics()->IterationCount() : 0;
     // The next screening round or re-solve starts on app again, which has not seen these rows.
@@ -1941,12 +1957,22 @@ struct OcpSolver::Impl {
   // finer one from the solution, until it verifies or max_refinements are spent. A solution
   // that does not verify is not solved.
   void verify_and_refine(OcpSolution& solution, std::chrono::steady_clock::time_point start) {
+    double last_excess = std::numeric_limits<double>::infinity();
     for (int round = 0;; ++round) {
-      const std::string failure = verification_failure(
-          problem, settings, verify(problem, solution, 10, fd()), settings.acceptance);
+      const Verification v = verify(problem, solution, 10, fd());
+      const std::string failure = verification_failure(problem, settings, v, settings.acceptance);
       const std::vector<int> intervals = nlp->phase_intervals();
       std::vector<int> wanted = intervals;
-      for (size_t p = 0; p < wanted.size(); ++p) {
+      // Refined where it helps: velocities that ring between knots do not shrink with the
+      // intervals, so a refinement that did not cut the rate excess by a quarter is the last.
+      // Not FD: its torque-driven joints ring at any grid (robot A's wrist at J1: 25 % beyond its
+      // velocity limit on 160 intervals) and its quasi-Newton solves grow with the grid (the
+      // panel on 40 intervals: 500 iterations, 49 s); nor Hermite-Simpson, whose midpoint
+      // controls are not carried to a finer grid.
+      const bool ringing =
+          v.max_rate_excess > settings.acceptance.rate && v.max_rate_excess > 0.75 * last_excess;
+      last_excess = v.max_rate_excess;
+      for (size_t p = 0; p < wanted.size() && !ringing && !hs() && !fd(); ++p) {
         const double duration = solution.phase_durations[static_cast<Eigen::Index>(p)];
         if (settings.max_interval > 0.0)
           wanted[p] = std::max(
@@ -1996,6 +2022,7 @@ struct OcpSolver::Impl {
   }
 
   bool fd() const { return settings.model == DynamicsModel::kForwardDynamics; }
+  bool hs() const { return settings.transcription == Transcription::kHermiteSimpson; }
 
   OcpSolution finish(Ipopt::ApplicationReturnStatus status,
                      std::chrono::steady_clock::time_point start, int iterations, int rounds) {
@@ -2047,6 +2074,8 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
   if (s.settings.transcription == Transcription::kMultipleShooting) {
+    std::unique_lock<std::mutex> lock(mumps_mutex(), std::defer_lock);
+    if (!s.ldlt) lock.lock();
     OcpSolution solution =
         internal::solve_shooting(s.problem, s.settings, s.nlp->trajectory(guess.data()), *s.app);
     solution.setup_time = setup_time;

@@ -404,6 +404,7 @@ VerificationTolerances offline_tolerances() {
   VerificationTolerances t;
   t.rate = 0.05;
   t.collision = 1e-4;
+  t.torque = 0.05;  // FD's efforts between knots bulge like its velocities (0.16 % measured)
   return t;
 }
 

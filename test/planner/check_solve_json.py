@@ -17,9 +17,12 @@ d = json.load(open(out))
 for key in ("scenario", "gravity", "settings", "robots", "grasps", "initial_guess", "result"):
     assert key in d, f"missing {key}"
 r = d["result"]
-assert r["status"] == "solved", r
-n = d["settings"]["intervals"]
-assert len(r["times"]) == n + 1 and abs(r["times"][-1] - r["t_opt"]) < 1e-12
+assert r["status"] == ("not verified" if unverified else "solved"), r
+# The guess is on the grid of the settings; the result on it too unless it was refined.
+n0 = d["settings"]["intervals"]
+n = len(r["times"]) - 1
+assert (n == n0) == (r["refinements"] == 0) and n >= n0, (n, n0, r["refinements"])
+assert abs(r["times"][-1] - r["t_opt"]) < 1e-12
 for i, robot in enumerate(d["robots"]):
     nv = len(robot["joints"])
     for key in ("lower", "upper", "velocity", "acceleration", "effort", "q0"):
@@ -34,7 +37,7 @@ for i, robot in enumerate(d["robots"]):
     assert max(abs(v) for v in qd[0] + qd[-1]) < 1e-12
     assert robot["self_groups"] and robot["self_pairs"]
     guess = d["initial_guess"]["q"][i]
-    assert len(guess) == n + 1 and max(abs(a - b) for a, b in zip(guess[0], robot["q0"])) < 1e-12
+    assert len(guess) == n0 + 1 and max(abs(a - b) for a, b in zip(guess[0], robot["q0"])) < 1e-12
 # A robot without targets of its own follows a grasp's first holder.
 held = {(h["robot"]) for g in d["grasps"] for h in g["holders"][1:]}
 assert all(robot["targets"] or i in held for i, robot in enumerate(d["robots"]))

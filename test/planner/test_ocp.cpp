@@ -27,6 +27,9 @@ OcpSolution slide(const description::RobotDescription& slider, double d, int int
   settings.tolerance = 1e-10;
   settings.intervals = intervals;
   settings.transcription = transcription;
+  // Hermite-Simpson's acceleration quadratic, bounded at knots and midpoints, bulges 12 % past
+  // the limit between them on a bang-bang (ocp.hpp): verification allows it here.
+  if (transcription == Transcription::kHermiteSimpson) settings.acceptance.rate = 0.15;
   const OcpSolution s = solve_ocp(
       {{{&slider, Eigen::VectorXd::Zero(1), {{slider.tcp_frames[0], goal, false}}}}, {}}, settings);
   EXPECT_EQ(s.status, OcpStatus::kSolved) << s.message;

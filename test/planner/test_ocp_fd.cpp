@@ -61,8 +61,11 @@ TEST(OcpForwardDynamics, RobotAReachStaysWithinTheEffortLimits) {
     settings.model = DynamicsModel::kForwardDynamics;
     settings.cost = cost;
     settings.effort_weight = 1e-2;
+    // The light wrist's knot accelerations alternate in sign (below): its velocities ring
+    // between knots, and the plan, right at its knots, is not called solved.
     const OcpSolution s = solve_ocp(problem, settings);
-    ASSERT_EQ(s.status, OcpStatus::kSolved) << s.message;
+    ASSERT_EQ(s.status, OcpStatus::kNotVerified) << s.message;
+    EXPECT_NE(s.message.find("velocity"), std::string::npos) << s.message;
     const int N = settings.intervals;
     const double h = s.t_opt / N;
     const Eigen::MatrixXd &q = s.q[0], &qd = s.qd[0], &qdd = s.qdd[0], &u = s.u[0];
@@ -123,7 +126,9 @@ TEST(OcpForwardDynamics, CooperativePanelCarriesItsWeight) {
   s.settings.effort_weight = 1e-2;
   s.settings.intervals = 10;
   const OcpSolution solution = solve_ocp(s.problem, s.settings);
-  ASSERT_EQ(solution.status, OcpStatus::kSolved) << solution.message;
+  // Between the knots the torque-driven wrists' velocities ring (as robot A's above): the plan
+  // is not called solved; at the knots it is what this test checks.
+  ASSERT_EQ(solution.status, OcpStatus::kNotVerified) << solution.message;
   const Verification at_knots = verify(s.problem, solution, 1);
   EXPECT_LE(at_knots.max_torque_ratio, 1.0 + 1e-6) << at_knots.torque_where;
   EXPECT_GT(at_knots.max_torque_ratio, 0.99);

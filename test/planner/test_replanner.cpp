@@ -86,12 +86,16 @@ TEST_F(ReplannerRobotA, AGoalSentInMotionStartsOnThePlanInForce) {
   OcpProblem back = scenario.problem;
   back.robots[0].targets = {{robot.tcp_frames[0], test::reach_from_home(robot, {0, 0, 0}, 0.0)}};
   replanner->on_goal(goal_message(back, 2, mid.utime));
-  replanner->update();
+  // A solve that ran out of its budget is tried again with twice the budget at the next update
+  // (a loaded machine).
+  for (int attempt = 0; attempt < settings.map_replan_attempts && sink.plans.size() < 2; ++attempt)
+    replanner->update();
   ASSERT_GE(sink.plans.size(), 2u);
   const tandem::trajectory_t& next = sink.plans.back();
   EXPECT_EQ(next.goal_id, 2);
   // It starts on a knot of the plan in force after the state it was planned at, from that
-  // knot's state exactly (the robots track within the bands: nothing to add).
+  // knot's state (the robots track within the bands: nothing to add; the knot's time on the
+  // wire is in microseconds).
   ASSERT_GT(next.start_utime, mid.utime);
   const tandem::robot_trajectory_t& old = plan.robots.front();
   const double t = 1e-6 * static_cast<double>(next.start_utime - plan.start_utime);
@@ -101,9 +105,9 @@ TEST_F(ReplannerRobotA, AGoalSentInMotionStartsOnThePlanInForce) {
   ASSERT_GE(knot, k + 1) << "t = " << t;
   for (int j = 0; j < old.num_joints; ++j) {
     EXPECT_NEAR(next.robots.front().q[0][static_cast<size_t>(j)],
-                old.q[static_cast<size_t>(knot)][static_cast<size_t>(j)], 1e-9);
+                old.q[static_cast<size_t>(knot)][static_cast<size_t>(j)], 1e-6);
     EXPECT_NEAR(next.robots.front().qd[0][static_cast<size_t>(j)],
-                old.qd[static_cast<size_t>(knot)][static_cast<size_t>(j)], 1e-9);
+                old.qd[static_cast<size_t>(knot)][static_cast<size_t>(j)], 1e-6);
   }
 }
 
