@@ -1,5 +1,6 @@
 add_library(tandem_dynamics
   src/model.cpp
+  src/read_file.cpp
   src/urdf.cpp
   src/workspace.cpp
   src/kinematics.cpp
