@@ -1,20 +1,49 @@
 #include "tandem/description/yaml.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <set>
 #include <sstream>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/read_file.hpp"
 
 namespace tandem::description {
+namespace {
+
+// A value from the file as a message quotes it: at most 40 bytes, control bytes escaped.
+std::string quoted(const std::string& text) {
+  constexpr std::size_t kShown = 40;
+  std::string out = "'";
+  for (std::size_t i = 0; i < text.size() && i < kShown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7F) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02X", c);
+      out += hex;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + (text.size() > kShown ? "...'" : "'");
+}
+
+std::string kind(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (node.IsMap()) return "a map";
+  if (node.IsSequence()) return "a sequence";
+  return quoted(node.Scalar());
+}
+
+}  // namespace
 
 YamlField::YamlField(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
 YamlField YamlField::load_file(const std::string& file) {
+  const std::string text = read_regular_file(file, kMaxYamlBytes, "YAML file");
   try {
-    return YamlField(YAML::LoadFile(file), file, "");
-  } catch (const YAML::BadFile&) {
-    throw Error(file + ": cannot open YAML file");
+    return YamlField(YAML::Load(text), file, "");
   } catch (const YAML::Exception& e) {
     throw Error(file + ": invalid YAML: " + e.what());
   }
@@ -26,20 +55,18 @@ void YamlField::fail(const std::string& message) const {
 }
 
 std::string YamlField::describe() const {
-  if (!node_.IsDefined() || node_.IsNull()) return "nothing";
-  if (node_.IsMap()) return "a map";
-  if (node_.IsSequence()) return "a sequence";
-  return "'" + node_.Scalar() + "'";
+  if (path_.empty() && (!node_.IsDefined() || node_.IsNull())) return "nothing (an empty file?)";
+  return kind(node_);
 }
 
 YamlField YamlField::operator[](const std::string& key) const {
   auto child = optional(key);
-  if (!child) fail("missing required key '" + key + "'");
+  if (!child) fail("missing required key " + quoted(key));
   return *child;
 }
 
 std::optional<YamlField> YamlField::optional(const std::string& key) const {
-  if (!node_.IsMap()) fail("expected a map with key '" + key + "', got " + describe());
+  if (!node_.IsMap()) fail("expected a map with key " + quoted(key) + ", got " + describe());
   const YAML::Node child = node_[key];
   if (!child.IsDefined()) return std::nullopt;
   return YamlField(child, file_, path_.empty() ? key : path_ + "." + key);
@@ -59,7 +86,12 @@ size_t YamlField::size() const {
 std::vector<std::string> YamlField::keys() const {
   if (!node_.IsMap()) fail("expected a map, got " + describe());
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  std::set<std::string> seen;
+  for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) fail("a key is " + kind(kv.first) + ", expected a name");
+    if (!seen.insert(kv.first.Scalar()).second) fail("duplicate key " + quoted(kv.first.Scalar()));
+    out.push_back(kv.first.Scalar());
+  }
   return out;
 }
 
@@ -70,7 +102,7 @@ void YamlField::allow_keys(std::initializer_list<const char*> allowed) const {
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      fail("unknown key '" + key + "' (allowed: " + list + ")");
+      fail("unknown key " + quoted(key) + " (allowed: " + list + ")");
     }
   }
 }

@@ -6,13 +6,13 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string_view>
 #include <tuple>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/read_file.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -426,26 +426,10 @@ void ObstacleMap::distance(const Eigen::Vector3d& p, double max_distance,
   }
 }
 
-namespace {
-
-std::string read_file(const std::string& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw Error(file + ": cannot open the obstacle map");
-  const std::streamoff size = in.tellg();
-  if (size < 0 || static_cast<std::size_t>(size) > kMaxMapBytes)
-    throw Error(file + ": obstacle map larger than " + std::to_string(kMaxMapBytes >> 20) + " MiB");
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  in.seekg(0);
-  if (!in.read(bytes.data(), size)) throw Error(file + ": cannot read the obstacle map");
-  return bytes;
-}
-
-}  // namespace
-
 std::shared_ptr<const ObstacleMap> load_obstacle_map(const std::string& file,
                                                      const ObstacleMapOptions& options,
                                                      const SelfFilter& filter) {
-  const std::string bytes = read_file(file);
+  const std::string bytes = read_regular_file(file, kMaxMapBytes, "obstacle map");
   Header header;
   auto tree = read_tree(bytes, file, header);
   return std::make_shared<const ObstacleMap>(std::move(tree), options, file, filter);

@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <random>
 
 #include "tandem/description/robot.hpp"
+#include "tandem/description/yaml.hpp"
 #include "tandem/dynamics/error.hpp"
 
 namespace tandem::description {
@@ -137,6 +139,116 @@ TEST(RobotYaml, Errors) {
   expect_error([](YAML::Node& d) { d["home"]["lift"] = 2.0; },
                "field 'home.lift': value 2 out of range");
   expect_error([](YAML::Node& d) { d["urdf"] = "/nonexistent/robot.urdf"; }, "cannot open");
+}
+
+// Writes `text` as a robot YAML and expects loading it to fail with a message naming the file and
+// containing `fragment`.
+void expect_text_error(const std::string& text, const std::string& fragment) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("tandem_robot_text_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path, std::ios::binary) << text;
+  try {
+    load_robot_description(path.string());
+    ADD_FAILURE() << "expected an error containing '" << fragment << "'";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path.string() + ": "), std::string::npos) << what;
+    EXPECT_NE(what.find(fragment), std::string::npos) << what;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(RobotYaml, ValuesOfTheWrongKindAreNamedByTheirPath) {
+  const auto map = [] { return YAML::Load("{r: 0.1}"); };
+  expect_error([&](YAML::Node& d) { d["name"] = map(); },
+               "field 'name': expected a non-empty string, got a map");
+  expect_error([](YAML::Node& d) { d["tcp_frames"] = "tool0_a"; },
+               "field 'tcp_frames': expected a sequence, got 'tool0_a'");
+  expect_error(
+      [](YAML::Node& d) {
+        d["acceleration_limits"] = std::vector<double>{1, 2};
+      },
+      "field 'acceleration_limits': expected a map with key 'base_x', got a sequence");
+  expect_error(
+      [&](YAML::Node& d) { d["collision"]["self"]["groups"][2]["spheres"][0]["radius"] = map(); },
+      "field 'collision.self.groups[2].spheres[0].radius': expected a finite number, got a map");
+  expect_error(
+      [](YAML::Node& d) {
+        d["collision"]["self"]["groups"][0]["spheres"][0]["center"][1] = std::vector<double>{1, 2};
+      },
+      "field 'collision.self.groups[0].spheres[0].center[1]': expected a finite number, got a "
+      "sequence");
+  expect_error([](YAML::Node& d) { d["acceleration_limits"]["elbow"] = "1.2.3"; },
+               "field 'acceleration_limits.elbow': expected a finite number, got '1.2.3'");
+  expect_error([](YAML::Node& d) { d["acceleration_limits"]["elbow"] = ".nan"; },
+               "expected a finite number, got '.nan'");
+  expect_error([](YAML::Node& d) { d["acceleration_limits"]["elbow"] = "1e999"; },
+               "expected a finite number, got '1e999'");
+  expect_error([](YAML::Node& d) { d["home"] = std::vector<int>{1}; },
+               "field 'home': expected a map with key 'base_x', got a sequence");
+  // A long value is quoted by its first 40 bytes.
+  expect_error([](YAML::Node& d) { d["acceleration_limits"]["elbow"] = std::string(5000, 'x'); },
+               "got '" + std::string(40, 'x') + "...'");
+}
+
+TEST(RobotYaml, KeysThatAreNotNamesAndFilesThatAreNotYaml) {
+  const std::string robot_a = [] {
+    std::ifstream in(kRobots + "robot_a.yaml");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  // A key that is a sequence or a map (yaml-cpp's bad conversion ended the process).
+  expect_text_error("? [a, b]\n: 1\n" + robot_a, "field '<root>': a key is a sequence");
+  expect_text_error("? {a: 1}\n: 1\n" + robot_a, "field '<root>': a key is a map");
+  expect_text_error("~: 1\n" + robot_a, "field '<root>': a key is nothing");
+  expect_text_error(robot_a + "name: again\n", "field '<root>': duplicate key 'name'");
+  expect_text_error("", "field '<root>': expected a map, got nothing (an empty file?)");
+  expect_text_error("just text\n", "field '<root>': expected a map, got 'just text'");
+  expect_text_error("a: [unclosed\n", "invalid YAML");
+  expect_text_error(std::string(100000, '[') + std::string(100000, ']'), "invalid YAML");
+  expect_text_error("a: &x [*x]\n", "unknown key 'a'");
+  // The robot's URDF given as its YAML, and random bytes.
+  std::ifstream urdf(kRobots + "robot_a.urdf");
+  expect_text_error(std::string(std::istreambuf_iterator<char>(urdf), {}), "");
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::string junk(4096, '\0');
+    for (char& c : junk) c = static_cast<char>(rng() & 0xFF);
+    expect_text_error(junk, "");
+  }
+}
+
+TEST(RobotYaml, FilesMustBeRegularAndBounded) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("tandem_robot_files_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto expect_file_error = [](const std::string& path, const std::string& fragment) {
+    try {
+      load_robot_description(path);
+      ADD_FAILURE() << path << ": expected an error containing '" << fragment << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": " + fragment), std::string::npos) << e.what();
+    }
+  };
+  expect_file_error(dir.string(), "the YAML file is a directory, not a regular file");
+  expect_file_error("/dev/zero", "the YAML file is a character device");
+  const auto fifo = dir / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_file_error(fifo.string(), "the YAML file is a FIFO");
+  const auto big = dir / "big.yaml";
+  std::ofstream(big).put('#');
+  std::filesystem::resize_file(big, kMaxYamlBytes + 1);
+  expect_file_error(big.string(), "the YAML file is 1048577 bytes, more than the 1 MiB allowed");
+  // The URDF a robot YAML names is read the same way.
+  const auto yaml = dir / "robot.yaml";
+  {
+    YAML::Node doc = YAML::LoadFile(kRobots + "robot_a.yaml");
+    doc["urdf"] = "/dev/zero";
+    std::ofstream(yaml) << doc;
+  }
+  expect_file_error(yaml.string(),
+                    "field 'urdf': /dev/zero: the URDF file is a character device, not a regular "
+                    "file");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RobotYaml, SyntaxErrorAndMissingFile) {

@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/daemon.hpp"
 #include "tandem/planner/obstacle_map.hpp"
 #include "tandem/planner/scenario.hpp"
 
@@ -167,6 +168,88 @@ TEST(Scenario, Errors) {
         d["grasps"].push_back(g);
       },
       "field 'grasps[0].holders': a grasp needs at least two holders");
+}
+
+// `text` as a file, loaded by `load`: an error naming the file and containing `fragment`.
+void expect_text_error(const std::function<void(const std::string&)>& load, const std::string& text,
+                       const std::string& fragment) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("tandem_yaml_text_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path, std::ios::binary) << text;
+  try {
+    load(path.string());
+    ADD_FAILURE() << "expected an error containing '" << fragment << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string() + ": "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Scenario, ValuesOfTheWrongKindAndFilesThatAreNotYaml) {
+  expect_error([](YAML::Node& d) { d["robots"] = YAML::Load("{a: 1}"); },
+               "field 'robots': expected a sequence, got a map");
+  expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = std::vector<int>{40}; },
+               "field 'ocp.intervals': expected an integer, got a sequence");
+  expect_error([](YAML::Node& d) { d["ocp"]["intervals"] = "4O"; },
+               "field 'ocp.intervals': expected an integer, got '4O'");
+  expect_error([](YAML::Node& d) { d["ocp"]["tolerance"] = YAML::Load("{a: 1}"); },
+               "field 'ocp.tolerance': expected a finite number, got a map");
+  expect_error([](YAML::Node& d) { d["robots"][0]["waypoints"][0][0]["position"][2] = "high"; },
+               "field 'robots[0].waypoints[0][0].position[2]': expected a finite number, got "
+               "'high'");
+  expect_error(
+      [](YAML::Node& d) {
+        d["robots"][0]["start"] = std::vector<int>{1, 2};
+      },
+      "field 'robots[0].start': expected a map with key 'base_x', got a sequence");
+  const auto scenario = [](const std::string& f) { load_scenario(f); };
+  expect_text_error(scenario, "? [robots]\n: 1\n", "field '<root>': a key is a sequence");
+  expect_text_error(scenario, "", "expected a map, got nothing (an empty file?)");
+  expect_text_error(scenario,
+                    "\x7f"
+                    "ELF\x02\x01\x01\x00\x00\x00",
+                    "");
+  expect_text_error(scenario, "name: a\nname: b\n", "duplicate key 'name'");
+  std::ifstream bt(std::string(TANDEM_SOURCE_DIR) + "/config/maps/room.bt", std::ios::binary);
+  expect_text_error(scenario, std::string(std::istreambuf_iterator<char>(bt), {}), "");
+  // A directory as the scenario and as its map.
+  try {
+    load_scenario(std::filesystem::temp_directory_path().string());
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the YAML file is a directory"), std::string::npos)
+        << e.what();
+  }
+  expect_error([](YAML::Node& d) { d["obstacles"]["map"] = "/tmp"; },
+               "field 'obstacles.map': /tmp: the obstacle map is a directory, not a regular file");
+  expect_error([](YAML::Node& d) { d["obstacles"]["map"] = "/dev/zero"; },
+               "field 'obstacles.map': /dev/zero: the obstacle map is a character device");
+  const auto big = std::filesystem::temp_directory_path() /
+                   ("tandem_big_map_" + std::to_string(::getpid()) + ".bt");
+  std::ofstream(big).put('#');
+  std::filesystem::resize_file(big, (512u << 20) + 1);  // sparse: nothing written
+  expect_error([&](YAML::Node& d) { d["obstacles"]["map"] = big.string(); },
+               "the obstacle map is 536870913 bytes, more than the 512 MiB allowed");
+  std::filesystem::remove(big);
+}
+
+TEST(Scenario, PlannerYamlValuesOfTheWrongKind) {
+  const std::string config = std::string(TANDEM_SOURCE_DIR) + "/config/planner/robot_a.yaml";
+  const std::string robots =
+      "robots: [" + std::string(TANDEM_SOURCE_DIR) + "/config/robots/robot_a.yaml]\n";
+  const auto planner = [](const std::string& f) { load_planner_config(f); };
+  expect_text_error(planner, robots + "replan: {period: {a: 1}}\n",
+                    "field 'replan.period': expected a finite number, got a map");
+  expect_text_error(planner, robots + "replan: {map_replan_attempts: 2.5}\n",
+                    "field 'replan.map_replan_attempts': expected an integer, got '2.5'");
+  expect_text_error(planner, "robots: [[a]]\n",
+                    "field 'robots[0]': expected a non-empty string, got a sequence");
+  expect_text_error(planner, robots + "lcm: [url]\n",
+                    "field 'lcm': expected a map, got a sequence");
+  expect_text_error(planner, robots + "? {lcm: 1}\n: 2\n", "field '<root>': a key is a map");
+  expect_text_error(planner, robots + "maps: {max_voxels: 1e99}\n", "field 'maps.max_voxels'");
+  expect_text_error(planner, "", "expected a map, got nothing (an empty file?)");
 }
 
 }  // namespace

@@ -1,10 +1,13 @@
 #pragma once
 // Schema-checked YAML reading. Every accessor knows the file and the field path, so a missing
 // key, an unknown key or a value out of range throws tandem::Error saying where and what was
-// expected (OCS2's silent fallback to defaults is what this avoids).
+// expected (OCS2's silent fallback to defaults is what this avoids). A value of the wrong kind (a
+// map or sequence for a number, a key that is not a name, a duplicate key) is such an error too,
+// never a yaml-cpp exception, and values are quoted at most 40 bytes long.
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <initializer_list>
 #include <limits>
 #include <optional>
@@ -13,10 +16,15 @@
 
 namespace tandem::description {
 
+/// The largest YAML file read (the shipped ones are a few kB): yaml-cpp's nodes take about 100
+/// times the bytes of their text.
+constexpr std::size_t kMaxYamlBytes = 1u << 20;
+
 class YamlField {
  public:
   YamlField(YAML::Node node, std::string file, std::string path);
-  /// Parses a file; syntax errors name the file and line.
+  /// Parses a file (a regular file of at most kMaxYamlBytes); syntax errors name the file and
+  /// line.
   static YamlField load_file(const std::string& file);
 
   /// A required key of a map.

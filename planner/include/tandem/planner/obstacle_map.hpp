@@ -142,7 +142,8 @@ class ObstacleMap {
 };
 
 /// Reads a .bt (binary) or .ot (full) OctoMap file of an OcTree. Throws tandem::Error naming the
-/// file and what is wrong (unreadable, not an OcTree, corrupt data, beyond the options' limits).
+/// file and what is wrong (unreadable, not a regular file of at most 512 MiB, not an OcTree,
+/// corrupt data, beyond the options' limits).
 std::shared_ptr<const ObstacleMap> load_obstacle_map(const std::string& file,
                                                      const ObstacleMapOptions& options = {},
                                                      const SelfFilter& filter = {});
