@@ -1,5 +1,5 @@
 add_library(tandem_sim src/robot_simulator.cpp src/mock_robots.cpp src/closed_loop.cpp
-  src/obstacle_script.cpp)
+  src/obstacle_script.cpp src/command_line.cpp)
 add_library(tandem::sim ALIAS tandem_sim)
 target_include_directories(tandem_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The planner library holds the CVODE integrator (ShootingIntegrator, states only here), the

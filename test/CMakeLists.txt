@@ -10,6 +10,16 @@ function(tandem_add_gtest name)
 endfunction()
 include(GoogleTest)
 
+# A command line given bad input (ARGN: the command): exit status STATUS, no signal, within a
+# minute, and a message matching PATTERN (test/common/expect_exit.py; STDIN is fed to it).
+function(tandem_expect_exit name status pattern)
+  cmake_parse_arguments(PARSE_ARGV 3 arg "" "STDIN" "COMMAND")
+  add_test(NAME ${name}
+    COMMAND ${TANDEM_PYTHON} ${PROJECT_SOURCE_DIR}/test/common/expect_exit.py ${status} ${pattern}
+      --stdin "${arg_STDIN}" -- ${arg_COMMAND})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 120)
+endfunction()
+
 add_subdirectory(common)
 add_subdirectory(messaging)
 add_subdirectory(net)

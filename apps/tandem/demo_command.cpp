@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/sim/closed_loop.hpp"
+#include "tandem/sim/command_line.hpp"
 
 namespace tandem::cli {
 namespace {
@@ -35,11 +36,11 @@ int demo_command(const Args& args) {
   for (size_t i = 0; i < args.size(); ++i) {
     // ---- obstacle maps ----
     if (args[i] == "--moving-box")
-      options.obstacles.box = sim::parse_moving_box(args, i, "tandem demo: --moving-box");
+      options.obstacles.box = sim::parse_moving_box(args, i, "--moving-box");
     else if (args[i] == "--box-time" && options.obstacles.box && i + 1 < args.size())
-      options.obstacles.box->appear = sim::parse_number(args[++i], "tandem demo: --box-time");
+      options.obstacles.box->appear = sim::parse_number(args[++i], "--box-time");
     else if (args[i] == "--map-rate" && i + 1 < args.size())
-      options.obstacles.rate = sim::parse_number(args[++i], "tandem demo: --map-rate");
+      options.obstacles.rate = sim::parse_number(args[++i], "--map-rate");
     // ---- end obstacle maps ----
     else if (args[i] == "--scenario" && i + 1 < args.size())
       scenario_file = args[++i];

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <cmath>
+
 #include "expect_error.hpp"
 #include "tandem/messaging/checked_subscriber.hpp"
 #include "tandem/planner/obstacle_map.hpp"
@@ -84,7 +86,8 @@ TEST(ObstacleScript, BadScriptsAndArgumentsAreRefused) {
   lcm::LCM lcm("memq://");
   ObstacleScript script;
   script.rate = -1.0;
-  testing::expect_error([&] { MapPublisher(lcm, script, 0); }, {"rate", ">= 0"});
+  testing::expect_error([&] { MapPublisher(lcm, script, 0); },
+                        {"the map rate is -1 Hz, expected [0, 100]"});
   std::vector<std::string> args = {"--moving-box", "1", "2", "3", "0.1", "0.1", "x"};
   size_t i = 0;
   testing::expect_error([&] { parse_moving_box(args, i, "--moving-box"); },
@@ -93,6 +96,69 @@ TEST(ObstacleScript, BadScriptsAndArgumentsAreRefused) {
   i = 0;
   testing::expect_error([&] { parse_moving_box(args, i, "--moving-box"); }, {"nine numbers"});
   testing::expect_error([] { load_octree("/nonexistent.bt"); }, {"/nonexistent.bt"});
+}
+
+TEST(ObstacleScript, AbsurdBoxesRatesAndResolutionsAreRefused) {
+  lcm::LCM lcm("memq://");
+  const auto with_box = [](Eigen::Vector3d size) {
+    ObstacleScript script;
+    MovingBox box;
+    box.size = size;
+    script.box = box;
+    return script;
+  };
+  testing::expect_error(
+      [&] {
+        MapPublisher(lcm, with_box({1e9, 1.0, 1.0}), 0);
+      },
+      {"the moving box of 1e+09 x 1 x 1 m spans up to", "more than the 2097152"});
+  testing::expect_error(
+      [&] {
+        MapPublisher(lcm, with_box({-1.0, 1.0, 1.0}), 0);
+      },
+      {"a finite size >= 0"});
+  testing::expect_error(
+      [&] {
+        MapPublisher(lcm, with_box({NAN, 1.0, 1.0}), 0);
+      },
+      {"a finite size >= 0"});
+  testing::expect_error(
+      [&] {
+        MapPublisher(lcm, with_box({INFINITY, 1.0, 1.0}), 0);
+      },
+      {"a finite size >= 0"});
+  // The limit is in voxels: 6.4 m at 5 cm is 129^3 > 2^21, 6.3 m is 127^3 within.
+  testing::expect_error([&] { MapPublisher(lcm, with_box(Eigen::Vector3d::Constant(6.4)), 0); },
+                        {"spans up to"});
+  EXPECT_NO_THROW(MapPublisher(lcm, with_box(Eigen::Vector3d::Constant(6.3)), 0));
+  ObstacleScript fine = with_box({0.1, 0.1, 0.1});
+  fine.resolution = 1e-9;
+  testing::expect_error([&] { MapPublisher(lcm, fine, 0); },
+                        {"the resolution is 1e-09 m, expected [0.001, 10]"});
+  fine.resolution = 0.05;
+  fine.rate = 1e9;
+  testing::expect_error([&] { MapPublisher(lcm, fine, 0); },
+                        {"the map rate is 1e+09 Hz, expected [0, 100]"});
+}
+
+TEST(ObstacleScript, ABoxBeyondTheOctreesKeysCostsNothing) {
+  // Far out, or moved out at a speed that overflows: no voxel, at once (the loop of x += res
+  // never ended where res was below the spacing of the doubles).
+  ObstacleScript script;
+  MovingBox box;
+  box.center = {1e20, 0.0, 0.0};
+  box.size = {1.0, 1.0, 1.0};
+  script.box = box;
+  EXPECT_EQ(script.tree(0.0).size(), 0u);
+  script.box->center = {0.0, 0.0, 0.0};
+  script.box->velocity = {1e308, 0.0, 0.0};
+  EXPECT_EQ(script.tree(10.0).size(), 0u);
+  EXPECT_GT(script.tree(0.0).size(), 0u);
+  // Half in the octree's range (+-1638.4 m at 5 cm): the half within is there.
+  script.box->velocity.setZero();
+  script.box->center = {1638.4, 0.0, 1.0};
+  script.box->size = {0.2, 0.1, 0.1};
+  EXPECT_EQ(planner::make_obstacle_map(script.tree(0.0))->size(), 2u * 2u * 2u);
 }
 
 }  // namespace

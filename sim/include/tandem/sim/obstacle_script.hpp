@@ -18,6 +18,12 @@ class OcTree;
 
 namespace tandem::sim {
 
+/// What a script's maps are bounded by: voxel edges the planner accepts in an octomap_t (m), the
+/// voxels of the box in one map (2^21: a 6.4 m cube of 5 cm voxels), maps per simulated second.
+constexpr double kMinResolution = 1e-3, kMaxResolution = 10.0;
+constexpr int kMaxBoxVoxels = 1 << 21;
+constexpr double kMaxMapRate = 100.0;
+
 /// A box of edges `size` (m, world axes) whose centre is at `center` at simulated time `appear`
 /// and moves at `velocity` (m/s); in the map from `appear` on.
 struct MovingBox {
@@ -26,9 +32,6 @@ struct MovingBox {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double appear = 0.0;  ///< s of simulated time
 };
-
-/// A command-line number. Throws tandem::Error naming `option` when `text` is not a finite one.
-double parse_number(const std::string& text, const std::string& option);
 
 /// The nine numbers after args[i] (CX CY CZ SX SY SZ VX VY VZ) as a box appearing at 0; i is
 /// left on the last. Throws tandem::Error naming `option` for a missing or bad number.
@@ -56,7 +59,8 @@ struct ObstacleScript {
 /// Publishes a script's maps when they are due.
 class MapPublisher {
  public:
-  /// Throws tandem::Error for a bad script (rate < 0, resolution <= 0, a box of negative size).
+  /// Throws tandem::Error for a bad script: a rate or resolution beyond the limits above, a box
+  /// not finite, of negative size or of more than kMaxBoxVoxels voxels.
   MapPublisher(lcm::LCM& lcm, ObstacleScript script, int64_t start_utime);
   /// The map at simulated time t when one is due (utime = start_utime + t): published, true.
   bool publish_due(double t);
