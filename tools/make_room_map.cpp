@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <string>
 
 namespace {
@@ -34,13 +35,8 @@ void box(octomap::OcTree& tree, double x0, double y0, double z0, double x1, doub
               true, true);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: make_room_map OUT.bt\n");
-    return 2;
-  }
+// Exit status 0 done, 2 bad usage or a path it cannot write (as every Tandem program).
+int run(const char* out) {
   octomap::OcTree tree(kResolution);
   const double height = 2.5, t = 0.1;
   box(tree, -1.3 - t, -1.8 - t, 0.0, 3.3 + t, -1.8, height);  // -y wall
@@ -56,9 +52,9 @@ int main(int argc, char** argv) {
   }
   tree.updateInnerOccupancy();
   tree.prune();
-  if (!tree.writeBinary(std::string(argv[1]))) {
-    std::fprintf(stderr, "cannot write %s\n", argv[1]);
-    return 1;
+  if (!tree.writeBinary(std::string(out))) {
+    std::fprintf(stderr, "make_room_map: cannot write %s\n", out);
+    return 2;
   }
   std::size_t voxels = 0;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
@@ -66,7 +62,24 @@ int main(int argc, char** argv) {
       const auto side = static_cast<std::size_t>(std::lround(it.getSize() / kResolution));
       voxels += side * side * side;
     }
-  std::printf("%s: %zu occupied voxels of %.2f m, %zu tree nodes\n", argv[1], voxels, kResolution,
+  std::printf("%s: %zu occupied voxels of %.2f m, %zu tree nodes\n", out, voxels, kResolution,
               tree.size());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_room_map OUT.bt\n");
+    return 2;
+  }
+  try {
+    return run(argv[1]);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_room_map: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "make_room_map: an unknown exception\n");
+  }
+  return 2;
 }

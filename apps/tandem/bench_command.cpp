@@ -14,6 +14,7 @@
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
 #include "tandem/sim/closed_loop.hpp"
+#include "tandem/sim/command_line.hpp"
 
 namespace tandem::cli {
 namespace {
@@ -188,7 +189,7 @@ int bench_command(const Args& args) {
     bool whole = false;
     for (size_t i = 1; i < args.size(); ++i) {
       if (args[i] == "--goals" && i + 1 < args.size()) {
-        goals = std::max(1, std::atoi(args[++i].c_str()));
+        goals = static_cast<int>(sim::parse_integer(args[++i], "--goals", 1, 1000000));
       } else if (args[i] == "--whole-errors") {
         whole = true;
       } else {

@@ -20,10 +20,15 @@ int eval_command(const Args& args) {
   dynamics::Workspace ws(*model);
   const int n = model->nv();
   std::printf("{\"joints\":[");
-  for (int i = 0; i < n; ++i) std::printf(i ? ",\"%s\"" : "\"%s\"", model->joint(i).name.c_str());
+  for (int i = 0; i < n; ++i) {
+    if (i) std::putchar(',');
+    json::string(stdout, model->joint(i).name);
+  }
   std::printf("],\"frames\":[");
-  for (size_t f = 0; f < model->frames().size(); ++f)
-    std::printf(f ? ",\"%s\"" : "\"%s\"", model->frames()[f].name.c_str());
+  for (size_t f = 0; f < model->frames().size(); ++f) {
+    if (f) std::putchar(',');
+    json::string(stdout, model->frames()[f].name);
+  }
   std::printf("]}\n");
 
   Eigen::VectorXd q(n), qd(n), qdd(n), tau(n);

@@ -14,11 +14,17 @@ inline void number(std::FILE* f, double v) {
     std::fprintf(f, "null");  // JSON has no infinity: an unbounded limit
 }
 
+/// A string, escaped: quotes, backslashes and control characters (names come from files).
 inline void string(std::FILE* f, const std::string& s) {
   std::fputc('"', f);
   for (char c : s) {
-    if (c == '"' || c == '\\') std::fputc('\\', f);
-    std::fputc(c, f);
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\')
+      std::fprintf(f, "\\%c", c);
+    else if (u < 0x20 || u == 0x7F)
+      std::fprintf(f, "\\u%04x", u);
+    else
+      std::fputc(c, f);
   }
   std::fputc('"', f);
 }

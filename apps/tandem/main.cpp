@@ -2,8 +2,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "tandem/dynamics/error.hpp"
 #include "tandem/planner/ocp.hpp"
+#include "tandem/sim/command_line.hpp"
 
 namespace {
 
@@ -32,6 +32,9 @@ commands:
   eval FILE.urdf             read states from stdin, one per line: q qd qdd tau (4 nv numbers);
                              print per state, as JSON lines, frame poses and Jacobians, RNEA,
                              ABA and the mass matrix
+
+exit status: 0 done, 1 the run failed (not solved, goal not reached), 2 bad input or usage
+(a message on stderr names the file, field or argument)
 )";
 
 }  // namespace
@@ -43,8 +46,8 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
-  const tandem::cli::Args args(argv + 2, argv + argc);
-  try {
+  return tandem::sim::guarded_main("tandem " + command, [&] {
+    const tandem::cli::Args args(argv + 2, argv + argc);
     if (command == "demo") return tandem::cli::demo_command(args);
     if (command == "model") return tandem::cli::model_command(args);
     if (command == "eval") return tandem::cli::eval_command(args);
@@ -53,8 +56,5 @@ int main(int argc, char** argv) {
     if (command == "soak") return tandem::cli::soak_command(args);
     std::cerr << "tandem: unknown command '" << command << "'\n" << kUsage;
     return 2;
-  } catch (const tandem::Error& e) {
-    std::cerr << "tandem " << command << ": " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

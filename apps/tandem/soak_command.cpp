@@ -9,15 +9,18 @@
 #include <cstdlib>
 #include <iostream>
 #include <lcm/lcm-cpp.hpp>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "tandem/dynamics/error.hpp"
 #include "tandem/messaging/checked.hpp"
 #include "tandem/planner/daemon.hpp"
 #include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/sim/closed_loop.hpp"
+#include "tandem/sim/command_line.hpp"
 
 namespace tandem::cli {
 namespace {
@@ -41,6 +44,14 @@ struct Soak {
   Clock::time_point last_beat{};
   std::vector<long> rss_kb;  ///< the planner's, once a minute
 };
+
+// A number of minutes or seconds: > 0, and at most a year.
+double positive(const std::string& text, const std::string& option) {
+  const double x = sim::parse_number(text, option);
+  if (!(x > 0.0 && x <= 525600.0))
+    throw Error(option + ": " + text + " is out of range (0, 525600]");
+  return x;
+}
 
 int soak(const std::string& scenario_file, int pid, double minutes, double goal_timeout) {
   const char* url = std::getenv("TANDEM_LCM_URL");
@@ -155,17 +166,18 @@ int soak_command(const Args& args) {
   for (size_t i = 1; i < args.size(); ++i) {
     const bool has_value = i + 1 < args.size();
     if (args[i] == "--planner-pid" && has_value)
-      pid = std::atoi(args[++i].c_str());
+      pid = static_cast<int>(
+          sim::parse_integer(args[++i], "--planner-pid", 1, std::numeric_limits<int>::max()));
     else if (args[i] == "--minutes" && has_value)
-      minutes = std::atof(args[++i].c_str());
+      minutes = positive(args[++i], "--minutes");
     else if (args[i] == "--goal-timeout" && has_value)
-      goal_timeout = std::atof(args[++i].c_str());
+      goal_timeout = positive(args[++i], "--goal-timeout");
     else {
       std::cerr << usage;
       return 2;
     }
   }
-  if (pid <= 0 || !(minutes > 0.0) || !(goal_timeout > 0.0)) {
+  if (pid == 0) {
     std::cerr << usage;
     return 2;
   }

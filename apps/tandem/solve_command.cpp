@@ -18,6 +18,7 @@
 #include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/scenario.hpp"
 #include "tandem/planner/verification.hpp"
+#include "tandem/sim/command_line.hpp"
 
 namespace tandem::cli {
 namespace {
@@ -312,14 +313,9 @@ int solve_command(const Args& args) {
     } else if (args[i] == "--publish" && i + 1 < args.size()) {
       channel = args[++i];
     } else if (args[i] == "--repeat" && i + 1 < args.size()) {
-      repeat = std::atoi(args[++i].c_str());
-      if (repeat < 1) {
-        std::cerr << "tandem solve: --repeat needs a count of at least 1, not '" << args[i]
-                  << "'\n";
-        return 2;
-      }
+      repeat = static_cast<int>(sim::parse_integer(args[++i], "--repeat", 1, 1000000));
     } else if (args[i] == "--start-utime" && i + 1 < args.size()) {
-      start_utime = std::stoll(args[++i]);
+      start_utime = sim::parse_integer(args[++i], "--start-utime");
     } else if (scenario_file.empty() && args[i].rfind("--", 0) != 0) {
       scenario_file = args[i];
     } else {

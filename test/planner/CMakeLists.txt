@@ -28,7 +28,7 @@ add_test(NAME planner.cli_solve_repeat_refused
   COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
     --repeat none)
 set_tests_properties(planner.cli_solve_repeat_refused PROPERTIES
-  PASS_REGULAR_EXPRESSION "--repeat needs a count of at least 1, not 'none'")
+  PASS_REGULAR_EXPRESSION "tandem solve: --repeat: 'none' is not an integer")
 add_test(NAME planner.cli_solve_two_robots
   COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/two_robots_meet.yaml)
 set_tests_properties(planner.cli_solve_two_robots PROPERTIES

@@ -33,5 +33,11 @@ set_tests_properties(tools.plot_log_of_a_sim_run_over_udpm PROPERTIES
                      PASS_REGULAR_EXPRESSION "1 passed, 0 failed"
                      TIMEOUT 600)  # seconds in the ci preset; minutes under the sanitizers
 
+# make_room_map without its argument, and with a path it cannot write: exit status 2.
+tandem_expect_exit(tools.make_room_map_usage 2 "usage: make_room_map OUT.bt"
+  COMMAND $<TARGET_FILE:make_room_map>)
+tandem_expect_exit(tools.make_room_map_unwritable 2 "make_room_map: cannot write /nonexistent/room.bt"
+  COMMAND $<TARGET_FILE:make_room_map> /nonexistent/room.bt)
+
 get_property(_tools_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${_tools_tests} PROPERTIES ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}")
