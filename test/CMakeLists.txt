@@ -10,13 +10,19 @@ function(tandem_add_gtest name)
 endfunction()
 include(GoogleTest)
 
-# A command line given bad input (ARGN: the command): exit status STATUS, no signal, within a
-# minute, and a message matching PATTERN (test/common/expect_exit.py; STDIN is fed to it).
+# A command line given bad input (COMMAND): exit status STATUS, no signal, within a minute, and a
+# message matching PATTERN (test/common/expect_exit.py; STDIN text or STDIN_FILE is its stdin).
 function(tandem_expect_exit name status pattern)
-  cmake_parse_arguments(PARSE_ARGV 3 arg "" "STDIN" "COMMAND")
+  cmake_parse_arguments(PARSE_ARGV 3 arg "" "STDIN;STDIN_FILE" "COMMAND")
+  set(stdin "")
+  if(arg_STDIN)
+    set(stdin --stdin ${arg_STDIN})
+  elseif(arg_STDIN_FILE)
+    set(stdin --stdin-file ${arg_STDIN_FILE})
+  endif()
   add_test(NAME ${name}
     COMMAND ${TANDEM_PYTHON} ${PROJECT_SOURCE_DIR}/test/common/expect_exit.py ${status} ${pattern}
-      --stdin "${arg_STDIN}" -- ${arg_COMMAND})
+      ${stdin} -- ${arg_COMMAND})
   set_tests_properties(${name} PROPERTIES TIMEOUT 120)
 endfunction()
 

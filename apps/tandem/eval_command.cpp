@@ -11,6 +11,23 @@
 #include "tandem/dynamics/urdf.hpp"
 
 namespace tandem::cli {
+namespace {
+
+// A line of stdin, at most 1 MiB long (a state is 4 nv numbers; /dev/zero has no line end).
+bool read_line(std::istream& in, std::string& line, int line_no) {
+  constexpr std::size_t kMaxLine = 1u << 20;
+  line.clear();
+  for (int c = in.get(); c != std::char_traits<char>::eof(); c = in.get()) {
+    if (c == '\n') return true;
+    if (line.size() == kMaxLine)
+      throw Error("stdin line " + std::to_string(line_no) + ": longer than 1 MiB");
+    line.push_back(static_cast<char>(c));
+  }
+  return !line.empty();
+}
+
+}  // namespace
+
 int eval_command(const Args& args) {
   if (args.size() != 1) {
     std::cerr << "usage: tandem eval FILE.urdf < states\n";
@@ -34,15 +51,17 @@ int eval_command(const Args& args) {
   Eigen::VectorXd q(n), qd(n), qdd(n), tau(n);
   std::string line;
   int line_no = 0;
-  while (std::getline(std::cin, line)) {
-    ++line_no;
+  while (read_line(std::cin, line, ++line_no)) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     std::istringstream in(line);
+    const auto bad = [&] {
+      return Error("stdin line " + std::to_string(line_no) + ": expected " + std::to_string(4 * n) +
+                   " numbers (q qd qdd tau)");
+    };
     for (Eigen::VectorXd* v : {&q, &qd, &qdd, &tau})
       for (int i = 0; i < n; ++i)
-        if (!(in >> (*v)[i]))
-          throw Error("stdin line " + std::to_string(line_no) + ": expected " +
-                      std::to_string(4 * n) + " numbers (q qd qdd tau)");
+        if (!(in >> (*v)[i])) throw bad();
+    if (!(in >> std::ws).eof()) throw bad();
     dynamics::forward_kinematics(*model, ws, q);
     std::printf("{\"frames\":[");
     for (int f = 0; f < static_cast<int>(model->frames().size()); ++f) {

@@ -51,3 +51,7 @@ foreach(case IN ITEMS
 endforeach()
 tandem_expect_exit(apps.cli_eval_bad_state 2 "tandem eval: stdin line 1: expected 4 numbers"
   STDIN "0 0 zero 0" COMMAND $<TARGET_FILE:tandem> eval ${data}/urdf/names_with_quotes.urdf)
+tandem_expect_exit(apps.cli_eval_too_many_numbers 2 "tandem eval: stdin line 2: expected 4 numbers"
+  STDIN "0 0 0 0\n0 0 0 0 1" COMMAND $<TARGET_FILE:tandem> eval ${data}/urdf/names_with_quotes.urdf)
+tandem_expect_exit(apps.cli_eval_dev_zero_as_stdin 2 "tandem eval: stdin line 1: longer than 1 MiB"
+  STDIN_FILE /dev/zero COMMAND $<TARGET_FILE:tandem> eval ${data}/urdf/names_with_quotes.urdf)

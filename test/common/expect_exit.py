@@ -2,7 +2,7 @@
 """A command line given bad input ends as it should: no signal, no hang, its exit status and a
 message matching a regular expression.
 
-Usage: expect_exit.py STATUS PATTERN [--stdin TEXT] -- CMD [ARGS...]
+Usage: expect_exit.py STATUS PATTERN [--stdin TEXT | --stdin-file FILE] -- CMD [ARGS...]
 PATTERN is searched (re.search, DOTALL) in stderr followed by stdout.
 """
 import re
@@ -13,15 +13,17 @@ import sys
 def main():
     args = sys.argv[1:]
     status, pattern = int(args[0]), args[1]
-    stdin = ""
+    stdin = {"input": ""}
     rest = args[2:]
     if rest[:1] == ["--stdin"]:
-        stdin, rest = rest[1], rest[2:]
+        stdin, rest = {"input": rest[1]}, rest[2:]
+    elif rest[:1] == ["--stdin-file"]:
+        stdin, rest = {"stdin": open(rest[1], "rb")}, rest[2:]
     assert rest[:1] == ["--"], __doc__
     cmd = rest[1:]
     try:
-        proc = subprocess.run(cmd, input=stdin, capture_output=True, text=True, errors="replace",
-                              timeout=60)
+        proc = subprocess.run(cmd, capture_output=True, text=True, errors="replace", timeout=60,
+                              **stdin)
     except subprocess.TimeoutExpired:
         print(f"FAIL: {cmd} did not end within 60 s")
         return 1
