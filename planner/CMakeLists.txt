@@ -5,7 +5,7 @@ find_package(octomap REQUIRED)
 add_library(tandem_planner src/ik.cpp src/pose_error.cpp src/ocp.cpp src/verification.cpp
   src/scenario.cpp src/plan_message.cpp src/shooting_integrator.cpp src/shooting_nlp.cpp
   src/obstacle_map.cpp src/obstacle_filter.cpp src/replanner.cpp src/daemon.cpp
-  src/goal_sampler.cpp)
+  src/goal_sampler.cpp src/multistart.cpp)
 add_library(tandem::planner ALIAS tandem_planner)
 target_include_directories(tandem_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tandem_planner PUBLIC tandem::description tandem::dynamics tandem::lcmtypes
