@@ -6,6 +6,7 @@ add_executable(tandem
   tandem/demo_command.cpp
   tandem/solve_command.cpp
   tandem/bench_command.cpp
+  tandem/bench_goals.cpp
   tandem/soak_command.cpp)
 target_link_libraries(tandem PRIVATE tandem::sim tandem::planner tandem::description tandem::dynamics
                                      tandem::messaging PkgConfig::LCM tandem::warnings)

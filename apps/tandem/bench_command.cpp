@@ -196,7 +196,8 @@ int replan(const std::string& config, int goals, bool whole) {
 int bench_command(const Args& args) {
   const char* usage =
       "usage: tandem bench table1 [--shooting] | tandem bench replan [--goals N] "
-      "[--whole-errors]\n";
+      "[--whole-errors] | tandem bench goals SCENARIO.yaml [options]\n";
+  if (!args.empty() && args[0] == "goals") return bench_goals(Args(args.begin() + 1, args.end()));
   if (!args.empty() && args[0] == "replan") {
     int goals = 1;
     bool whole = false;

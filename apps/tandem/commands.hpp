@@ -11,6 +11,8 @@ int eval_command(const Args& args);
 int demo_command(const Args& args);
 int solve_command(const Args& args);
 int bench_command(const Args& args);
+/// tandem bench goals (bench_goals.cpp): args after "goals".
+int bench_goals(const Args& args);
 int soak_command(const Args& args);
 
 /// Prints a model (joints, limits, masses, frames) and, for a robot YAML, what the YAML adds.

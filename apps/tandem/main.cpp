@@ -21,6 +21,12 @@ commands:
   bench table1 [--shooting]  the paper's Table I for robot A: solve time, iterations, t_opt
                              over 10 seeded random reachable targets, and the cooperative panel;
                              --shooting adds the SA+FD row (multiple shooting, FD), minutes
+  bench goals SCENARIO.yaml [--count N] [--seed S] [--starts K] [--threads T]
+              [--time-limit S] [--daemon] [--csv FILE] [--dump DIR]
+                             a goal sweep: N seeded random reachable goals, each solved from where
+                             the last one left the robots, from the start, and by K-start
+                             multi-start; success rate, failures by reason, t_opt, solve time,
+                             iterations; --dump writes each failed goal as a scenario YAML
   bench replan [--goals N] [--whole-errors]
                              the real-time loop's figures (daemon and mock robots in lockstep
                              over memq://): cold and warm solve times, memory; N > 1: a soak

@@ -11,3 +11,19 @@ add_test(NAME apps.demo_processes_robot_a
 set_tests_properties(apps.demo_processes_robot_a PROPERTIES
   ENVIRONMENT "OPENBLAS_NUM_THREADS=1;PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}"
   PASS_REGULAR_EXPRESSION "goal 1 reached.*tcp_paths.png" TIMEOUT 600)
+
+# tandem bench goals, the short version: seeded goals verified, failures dumped as scenarios that
+# tandem solve re-solves.
+foreach(case IN ITEMS robot_a_point_to_point:3:robot_a cooperative_panel:1:cooperative_panel)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 scenario)
+  list(GET parts 1 goals)
+  list(GET parts 2 set)
+  add_test(NAME apps.bench_goals_${scenario}
+    COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_goals.py $<TARGET_FILE:tandem>
+      ${PROJECT_SOURCE_DIR}/config/scenarios/${scenario}.yaml
+      ${CMAKE_CURRENT_BINARY_DIR}/bench_goals_${scenario} ${goals}
+      ${PROJECT_SOURCE_DIR}/bench/goals/${set}.yaml)
+  set_tests_properties(apps.bench_goals_${scenario} PROPERTIES
+    ENVIRONMENT "OPENBLAS_NUM_THREADS=1" PASS_REGULAR_EXPRESSION "1 passed, 0 failed" TIMEOUT 300)
+endforeach()
