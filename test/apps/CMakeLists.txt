@@ -27,3 +27,15 @@ foreach(case IN ITEMS robot_a_point_to_point:3:robot_a cooperative_panel:1:coope
   set_tests_properties(apps.bench_goals_${scenario} PROPERTIES
     ENVIRONMENT "OPENBLAS_NUM_THREADS=1" PASS_REGULAR_EXPRESSION "1 passed, 0 failed" TIMEOUT 300)
 endforeach()
+
+# tandem soak with seeded random goals, some sent mid-motion, for half a minute: the processes
+# over UDP multicast in a private network namespace (bench/soak), goals reached, verdicts
+# counted, no heartbeat skipped.
+add_test(NAME apps.soak_random_goals_robot_a
+  COMMAND ${PROJECT_SOURCE_DIR}/bench/soak ${CMAKE_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point.yaml
+    ${PROJECT_SOURCE_DIR}/config/planner/robot_a.yaml 0.5 --random-goals 3 --mid-motion 0.3)
+set_tests_properties(apps.soak_random_goals_robot_a PROPERTIES
+  PASS_REGULAR_EXPRESSION
+  "random goals of seed 3, 30 % of them sent mid-motion.*soak done: [1-9][0-9]* goals reached.*[0-9]+ heartbeats, 0 skipped"
+  TIMEOUT 300)
