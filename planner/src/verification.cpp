@@ -400,9 +400,13 @@ Verification verify_configuration(const OcpProblem& problem,
   return verify(at, rest, 1, /*torques=*/false);
 }
 
+// Measured (bench/README.md, "Goal sweeps"): plans whose spheres stay clear bulge up to 1.9 % of
+// a velocity limit between knots (robot_a_waypoints, 20 intervals a phase; 1.7 % over robot A's
+// 200-goal sweep, 0.5 % on the panel's); plans that pass through themselves between knots, 3.8
+// to 18 %. Spheres of INT plans cut the corners of active pairs by 2e-7 m at most, FD's by 2e-5.
 VerificationTolerances offline_tolerances() {
   VerificationTolerances t;
-  t.rate = 0.05;
+  t.rate = 0.03;
   t.collision = 1e-4;
   return t;
 }
