@@ -90,6 +90,7 @@ std::string reason_of(const OcpSolution& s,
                       const std::vector<planner::VerificationFailure>& failures) {
   switch (s.status) {
     case OcpStatus::kSolved:
+    case OcpStatus::kNotVerified:
       return failures.empty() ? "" : "not verified: " + failures.front().check;
     case OcpStatus::kUnreachable:
       return "unreachable";
@@ -114,7 +115,7 @@ Outcome outcome_of(const OcpProblem& problem, const OcpSettings& settings,
   o.time = s.setup_time + s.solve_time;
   std::vector<planner::VerificationFailure> failures;
   o.words = s.message;
-  if (s.status == OcpStatus::kSolved) {
+  if (s.status == OcpStatus::kSolved || s.status == OcpStatus::kNotVerified) {
     const planner::Verification v =
         planner::verify(problem, s, 10, settings.model == planner::DynamicsModel::kForwardDynamics);
     failures = planner::verification_failures(problem, settings, v, tolerances);

@@ -113,19 +113,15 @@ Attempt run(const dynamics::Model& model, dynamics::Workspace& ws,
   Eigen::VectorXd e(m);
   Eigen::MatrixXd J(m, model.nv());
   const Eigen::VectorXd lo = model.lower_limits(), hi = model.upper_limits();
-  // The posture is pulled towards for the first half of the iterations at most; the damped
-  // projection leaks a little of the pull into the targets, so pure steps end it.
-  bool pulling = o.posture.size() == model.nv() && o.posture_weights.size() == model.nv();
   Attempt a;
   for (a.iterations = 0; a.iterations < o.max_iterations; ++a.iterations) {
-    if (2 * a.iterations >= o.max_iterations) pulling = false;
     e.resize(m);
     J.resize(m, model.nv());
     residual(model, ws, targets, q, e, J, a.position_error, a.orientation_error);
     if (o.collision) a.clearance = collision_rows(model, ws, o, m, e, J);
     const bool on_target =
         a.position_error < o.position_tolerance && a.orientation_error < o.orientation_tolerance;
-    if (on_target && e.size() == m && !pulling) break;
+    if (on_target && e.size() == m) break;
     // Levenberg-Marquardt step in joint space: (J^T J + lambda W) dq = J^T e; for a redundant
     // robot it tends to the W-weighted least-norm step.
     Eigen::MatrixXd A = J.transpose() * J;
@@ -133,15 +129,7 @@ Attempt run(const dynamics::Model& model, dynamics::Workspace& ws,
       A.diagonal() += o.damping * o.joint_weights;
     else
       A.diagonal().array() += o.damping;
-    const auto ldlt = A.ldlt();
-    Eigen::VectorXd dq = ldlt.solve(J.transpose() * e);
-    if (pulling) {
-      // The posture error projected onto the (damped) null space of the targets' rows.
-      const Eigen::VectorXd pull = o.posture_gain * o.posture_weights.cwiseProduct(o.posture - q);
-      const Eigen::VectorXd null = pull - ldlt.solve(J.transpose() * (J * pull));
-      if (null.lpNorm<Eigen::Infinity>() < 1e-4) pulling = false;
-      dq += null;
-    }
+    Eigen::VectorXd dq = A.ldlt().solve(J.transpose() * e);
     const double step = dq.lpNorm<Eigen::Infinity>();
     if (step > 0.5) dq *= 0.5 / step;  // trust region: linearisation holds for small steps
     q = (q + dq).cwiseMax(lo).cwiseMin(hi);

@@ -181,6 +181,17 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (size_t rb = ra + 1; rb < robots_.size(); ++rb)
         coupling_hessian_.push_back(
             Eigen::MatrixXd::Zero(robots_[rb].robot->model->nv(), robots_[ra].robot->model->nv()));
+    if (settings_.posture_weight > 0.0 &&
+        std::all_of(robots_.begin(), robots_.end(),
+                    [](const OcpRobot& r) { return r.robot->home; }))
+      for (size_t r = 0; r < robots_.size(); ++r) {
+        const auto& robot = *robots_[r].robot;
+        // Home on the turns of the goal's configuration: a wrist is not wound back a turn.
+        posture_.push_back(nearest_turns(*robot.model, *robot.home, q_goal_[r].back()));
+        posture_weight_.push_back(
+            Eigen::VectorXd::Constant(robot.model->nv(), settings_.posture_weight));
+        for (const int j : robot.platform_joints) posture_weight_.back()[j] = 0.0;
+      }
     build_jacobian_structure();
     build_hessian_structure();
   }
@@ -605,11 +616,21 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     for (int k = 0; k < K_; ++k)
       f += x[h_index(k)] *
            (1.0 + (effort ? interval_effort(x, k) : 0.0) + (k < pk(1) ? time_price_ : 0.0));
+    for (size_t r = 0; r < posture_.size(); ++r)
+      for (Eigen::Index j = 0; j < posture_[r].size(); ++j) {
+        const double d = x[q_index(K_, static_cast<int>(r), static_cast<int>(j))] - posture_[r][j];
+        f += 0.5 * posture_weight_[r][j] * d * d;
+      }
     return true;
   }
 
   bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
     std::fill(grad, grad + n_, 0.0);
+    for (size_t r = 0; r < posture_.size(); ++r)
+      for (Eigen::Index j = 0; j < posture_[r].size(); ++j) {
+        const int i = q_index(K_, static_cast<int>(r), static_cast<int>(j));
+        grad[i] = posture_weight_[r][j] * (x[i] - posture_[r][j]);
+      }
     const bool effort = settings_.cost == Cost::kTimeAndEffort;
     const double w = settings_.effort_weight;
     for (int k = 0; k < K_; ++k) {
@@ -790,6 +811,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
       for (auto& H : block_hessian_) H.setZero();
       for (auto& H : coupling_hessian_) H.setZero();
       if (!set_knot(x, k)) return false;
+      if (k == K_)
+        for (size_t r = 0; r < posture_.size(); ++r)
+          block_hessian_[r].diagonal() += obj_factor * posture_weight_[r];
       for (size_t t = 0; t < targets_.size(); ++t) {
         if (targets_[t].knot != k) continue;
         const auto r = static_cast<size_t>(targets_[t].robot);
@@ -1471,6 +1495,9 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   /// Re-solves: the controls at knot 0, fixed, and the price of the first phase's time.
   std::vector<Number> start_u_;
   double time_price_ = 0.0;
+  /// The posture term (OcpSettings::posture_weight): per robot, the configuration its last knot
+  /// is drawn to and each joint's weight; empty without.
+  std::vector<Eigen::VectorXd> posture_, posture_weight_;
   double best_error_ = 0.0;  ///< the stall watch: the least optimality error so far, and when
   Index best_iteration_ = 0;
   std::vector<Eigen::MatrixXd> block_hessian_;     ///< per robot, scratch of eval_h

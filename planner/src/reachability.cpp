@@ -64,14 +64,13 @@ IkResult guess_ik(const description::RobotDescription& robot, const OcpSettings&
                   std::vector<dynamics::Sphere> world) {
   const auto& model = *robot.model;
   IkOptions o = collision_aware(robot, settings, obstacles, std::move(world));
-  if (robot.home) {
-    o.posture = nearest_turns(model, *robot.home, seed);
-    o.posture_weights = Eigen::VectorXd::Ones(model.nv());
-    for (const int j : robot.platform_joints) o.posture_weights[j] = 0.0;
-  }
+  // From the seed alone: a collision-free configuration from a random restart can be far from
+  // the start, and its guess far from the motion (a 23 s plan where 1 s does).
+  o.restarts = 0;
   IkResult ik = solve_ik(model, ws, targets, seed, o);
   if (!ik.converged) {
     o.collision = nullptr;
+    o.restarts = IkOptions{}.restarts;
     ik = solve_ik(model, ws, targets, seed, o);
   }
   ik.q = nearest_turns(model, ik.q, seed);

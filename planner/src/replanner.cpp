@@ -661,7 +661,8 @@ void Replanner::check_reached() {
   const double elapsed = 1e-6 * static_cast<double>(now_ - plan_start_);
   if (elapsed < plan_.t_opt) return;
   double position = 0.0, orientation = 0.0, speed = 0.0;
-  const OcpProblem& problem = solver_.problem();
+  // The plan in force's problem: the solver's may be a failed re-solve's, with fewer phases.
+  const OcpProblem& problem = plan_problem_;
   const int last = static_cast<int>(plan_.phase_durations.size()) - 1;
   for (size_t r = 0; r < robots_.size(); ++r) {
     target_error(problem.robots[r], states_[r].q, last, position, orientation);
@@ -689,8 +690,7 @@ void Replanner::check_reached() {
 void Replanner::brake() {
   const double elapsed = std::max(0.0, 1e-6 * static_cast<double>(now_ - plan_start_));
   if (elapsed >= plan_.t_opt) return;  // at rest already
-  const OcpProblem& problem = solver_.problem();
-  OcpProblem at_rest = problem;
+  OcpProblem at_rest = plan_problem_;
   for (OcpRobot& r : at_rest.robots) r.targets.clear();
   std::string error;
   for (double T = 0.1; T < 20.0; T *= 1.5) {

@@ -97,12 +97,31 @@ Grasp load_grasp(const YamlField& field, const OcpProblem& problem) {
 }  // namespace
 
 void load_ocp_settings(const YamlField& f, OcpSettings& s) {
-  f.allow_keys({"intervals", "cost", "effort_weight", "transcription", "model", "tolerance",
-                "max_iterations", "barrier_init", "max_final_time", "exact_hessian",
-                "self_collision", "collision_margin", "screening_distance", "limit_scale",
-                "position_margin", "warm_max_iterations", "obstacle_margin", "start_overlap",
-                "linear_solver", "max_interval", "max_refinements", "max_phase_intervals",
-                "stall_window"});
+  f.allow_keys({"intervals",
+                "cost",
+                "effort_weight",
+                "transcription",
+                "model",
+                "tolerance",
+                "max_iterations",
+                "barrier_init",
+                "max_final_time",
+                "exact_hessian",
+                "self_collision",
+                "collision_margin",
+                "screening_distance",
+                "limit_scale",
+                "position_margin",
+                "warm_max_iterations",
+                "obstacle_margin",
+                "start_overlap",
+                "linear_solver",
+                "max_interval",
+                "max_refinements",
+                "max_phase_intervals",
+                "stall_window",
+                "print_level",
+                "posture_weight"});
   if (auto v = f.optional("intervals")) s.intervals = v->as_int(2, 1000);
   if (auto v = f.optional("cost")) {
     const std::string c = v->as_string();
@@ -163,6 +182,8 @@ void load_ocp_settings(const YamlField& f, OcpSettings& s) {
   if (auto v = f.optional("max_refinements")) s.max_refinements = v->as_int(0, 10);
   if (auto v = f.optional("max_phase_intervals")) s.max_phase_intervals = v->as_int(2, 1000);
   if (auto v = f.optional("stall_window")) s.stall_window = v->as_int(0, 100000);
+  if (auto v = f.optional("print_level")) s.print_level = v->as_int(0, 12);
+  if (auto v = f.optional("posture_weight")) s.posture_weight = v->as_double(0.0, 1e3);
 }
 
 namespace {

@@ -312,3 +312,4 @@ TEST(OcpSolver, KeepsTheGraspOffsetsOfTheFirstSolve) {
 
 }  // namespace
 }  // namespace tandem::planner
+

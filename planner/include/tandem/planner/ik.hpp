@@ -44,11 +44,6 @@ struct IkOptions {
   const ObstacleMap* obstacles = nullptr;
   double obstacle_margin = 0.0;  ///< m
   double clearance = 0.02;       ///< m
-  /// A configuration (size nv) that the robot moves towards in the null space of its targets,
-  /// per joint with posture_weights (size nv; 0: that joint free); empty: none. A redundant
-  /// robot then keeps its posture goal after goal instead of drifting.
-  Eigen::VectorXd posture, posture_weights;
-  double posture_gain = 0.2;  ///< the share of the posture error taken per step
 };
 
 struct IkResult {

@@ -230,6 +230,11 @@ struct OcpSettings {
   /// the grid is refined, or its status is kNotVerified): offline_tolerances() for plans at the
   /// robots' own limits; replanning() sets the daemon's.
   VerificationTolerances acceptance = offline_tolerances();
+  /// s per rad^2 (or m^2): J += posture_weight / 2 |q_K - home|^2 over every joint but the
+  /// platform's at the last knot, home on the turns nearest the goal's; 0: none (every robot
+  /// needs a home). A redundant robot's end configuration is otherwise wherever the optimum
+  /// leaves it in its null space, and goal after goal it drifts there.
+  double posture_weight = 0.0;
   /// Iterations without the optimality error halving after which Tandem's LDL^T is taken for
   /// stalled and MUMPS goes on from its iterate (0: never).
   int stall_window = 30;

@@ -26,10 +26,9 @@ void add_world_spheres(const description::RobotDescription& robot, const Eigen::
                        std::vector<dynamics::Sphere>& out);
 
 /// The guess's inverse kinematics from `seed`: collision-aware (the robot's self pairs,
-/// `world` spheres, the obstacle map with settings.obstacle_margin), the arm drawn towards its
-/// home posture in the null space of the targets (the platform joints stay free: where the
-/// platform goes is the motion's), full turns nearest the seed. Without a collision-free
-/// solution, one that collides (Ipopt moves it out).
+/// `world` spheres, the obstacle map with settings.obstacle_margin), full turns nearest the
+/// seed. Without a collision-free solution from the seed, one that collides, from it or random
+/// restarts (Ipopt moves it out).
 IkResult guess_ik(const description::RobotDescription& robot, const OcpSettings& settings,
                   const ObstacleMap* obstacles, dynamics::Workspace& ws,
                   const std::vector<FrameTarget>& targets, const Eigen::VectorXd& seed,
