@@ -13,7 +13,8 @@ set(TANDEM_LCM_FILES
     robot_trajectory_t.lcm
     trajectory_t.lcm
     planner_status_t.lcm
-    octomap_t.lcm)
+    octomap_t.lcm
+    signed_goal_t.lcm)
 set(TANDEM_LCM_PACKAGE tandem)
 
 set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -15,7 +15,7 @@ fi
 packages=(build-essential cmake ninja-build pkg-config git
   libeigen3-dev liburdfdom-dev liburdfdom-tools libconsole-bridge-dev
   coinor-libipopt-dev libopenblas-dev libsundials-dev liblcm-dev liblcm-bin libglib2.0-dev
-  liboctomap-dev libdynamicedt3d-dev libyaml-cpp-dev
+  liboctomap-dev libdynamicedt3d-dev libyaml-cpp-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-venv iproute2 util-linux clang-format)
 

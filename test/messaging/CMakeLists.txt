@@ -1,6 +1,6 @@
 # Checked encode/decode for every message type, memq:// round trip, and the Python types reading
 # the C++ types' bytes.
-tandem_add_gtest(tandem_messaging_test checked_decode_test.cpp memq_test.cpp)
+tandem_add_gtest(tandem_messaging_test checked_decode_test.cpp memq_test.cpp received_test.cpp)
 target_link_libraries(tandem_messaging_test PRIVATE tandem::messaging tandem_test_allocation_probe)
 
 add_executable(tandem_messaging_write_wire_fixtures write_wire_fixtures.cpp)

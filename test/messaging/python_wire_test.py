@@ -3,7 +3,8 @@
 
 Usage: python_wire_test.py WRITER DIR, with the generated package on PYTHONPATH. WRITER (a C++
 program) encodes messages into DIR/<type>.bin; this builds the same messages in Python, decodes
-the C++ bytes and compares field by field, and encodes its own and compares the bytes.
+the C++ bytes and compares field by field, and encodes its own and compares the bytes; a goal
+signed on both sides (C++'s messaging::sign_goal, tandem-goal's signing) has the same MAC.
 """
 import os
 import subprocess
@@ -11,6 +12,9 @@ import sys
 import unittest
 
 import tandem
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+from tandem_tools.goal import signed  # noqa: E402  (tandem-goal's signing)
 
 
 def pose(frame, x, y, z):
@@ -130,6 +134,8 @@ EXPECTED = {
     "octomap_t": octomap,
     "heartbeat_t": heartbeat,
     "pose_t": lambda: pose("tcp_a", 1.0, 2.0, 0.75),
+    # The C++ side signed goal() with messaging::sign_goal: the same MAC as tandem-goal --key.
+    "signed_goal_t": lambda: signed(goal(), bytes(range(32)), 1700000000700000),
 }
 
 

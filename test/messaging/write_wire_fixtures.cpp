@@ -1,5 +1,6 @@
 // Writes messages encoded by the C++ types to DIR/<type>.bin; python_wire_test.py builds the same
-// messages with the generated Python types and checks that both sides produce the same bytes.
+// messages with the generated Python types and checks that both sides produce the same bytes (a
+// signed goal: the same MAC).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <tandem/messaging/auth.hpp>
 #include <tandem/messaging/checked.hpp>
 
 namespace {
@@ -127,6 +129,13 @@ heartbeat_t heartbeat() {
   return m;
 }
 
+// goal() signed with the key 00 01 02 ... 1f: Python's tandem-goal must make the same MAC.
+signed_goal_t signed_goal() {
+  std::vector<std::uint8_t> key;
+  for (int i = 0; i < 32; ++i) key.push_back(static_cast<std::uint8_t>(i));
+  return tandem::messaging::sign_goal(goal(), 1700000000700000, key);
+}
+
 template <class T>
 void write(const std::filesystem::path& dir, const T& msg) {
   const std::vector<std::uint8_t> bytes = tandem::messaging::encode_to_vector(msg);
@@ -153,5 +162,6 @@ int main(int argc, char** argv) {
   write(dir, octomap());
   write(dir, heartbeat());
   write(dir, pose("tcp_a", 1.0, 2.0, 0.75));
+  write(dir, signed_goal());
   return 0;
 }

@@ -4,19 +4,25 @@
   tandem-goal --robot ID --frame F --position X Y Z [--quaternion W X Y Z | --rpy R P Y]
               [--frame F2 --position ...] [--robot ID2 ...] [options]
   tandem-goal --cancel GOAL_ID [options]
+  tandem-goal ... --key FILE    (signed, for a planner with auth.key_file)
 
 A scenario's robots (robot_id = the robot YAML's name) with their waypoints, and its grasps,
 become the goal; a robot without waypoints of its own (it follows a grasp) is listed with none.
 On the command line, each --robot starts a robot with one waypoint, and each --frame a pose of
 it. A pose without orientation (no --quaternion/--rpy, none in the scenario) is sent with the
 orientation (0, 0, 0, 0), which is no rotation: the position alone is the target. The LCM URL is
---url or $TANDEM_LCM_URL, never LCM's default (multicast on the host network). Exit status 2 for
-bad input.
+--url or $TANDEM_LCM_URL, never LCM's default (multicast on the host network). With --key the
+goal (or cancel) is sent as a signed_goal_t: HMAC-SHA-256 under the key of the file (hex digits,
+`openssl rand -hex 32`, as the planner's auth.key_file), signed at the wall clock now. Exit status
+2 for bad input.
 """
 import argparse
+import hashlib
+import hmac
 import math
 import os
 import select
+import struct
 import time
 
 import lcm
@@ -77,6 +83,38 @@ def goal(goal_id, utime, robots, grasps=()):
 def cancel(goal_id, utime):
     m = goal(goal_id, utime, [])
     m.command = msgs.goal_t.CANCEL
+    return m
+
+
+def read_key(path):
+    """The key of a key file: hex digits, two a byte, whitespace ignored, at least 16 bytes."""
+    try:
+        with open(path, encoding="ascii", errors="replace") as f:
+            text = f.read(4097)
+    except OSError as e:
+        raise InputError(f"--key {path}: {e.strerror}") from None
+    digits = "".join(text.split())
+    if len(text) > 4096:
+        raise InputError(f"--key {path}: larger than 4 KiB")
+    try:
+        key = bytes.fromhex(digits)
+    except ValueError:
+        raise InputError(f"--key {path}: the key must be hex digits (openssl rand -hex 32)") \
+            from None
+    if len(key) < 16:
+        raise InputError(f"--key {path}: the key has {len(key)} bytes, at least 16 are needed")
+    return key
+
+
+def signed(message, key, utime):
+    """message (a goal_t) in a signed_goal_t: the MAC of b"tandem.signed_goal_t", utime (8 bytes,
+    big-endian) and the goal's bytes under key (lcmtypes/signed_goal_t.lcm)."""
+    m = msgs.signed_goal_t()
+    m.utime = utime
+    m.goal = message.encode()
+    m.num_bytes = len(m.goal)
+    m.mac = hmac.new(key, b"tandem.signed_goal_t" + struct.pack(">q", utime) + m.goal,
+                     hashlib.sha256).digest()
     return m
 
 
@@ -251,6 +289,9 @@ def main(argv=None):
     ap.add_argument("--goal-id", type=int64, help="default: the time in microseconds")
     ap.add_argument("--utime", type=int64, help="goal_t.utime, us (default: now)")
     ap.add_argument("--channel", default="TANDEM_GOAL", help="default: %(default)s")
+    ap.add_argument("--key", metavar="FILE",
+                    help="sign it with the key in FILE (hex), as a planner with auth.key_file "
+                         "requires")
     ap.add_argument("--url", help="LCM URL (default: $TANDEM_LCM_URL)")
     ap.add_argument("--print", action="store_true", help="print the message")
     ap.add_argument("--dry-run", action="store_true", help="do not send (no URL needed)")
@@ -275,9 +316,10 @@ def main(argv=None):
         goal_id = now if args.goal_id is None else args.goal_id
         message = (goal_from_scenario(args.scenario, goal_id, utime) if args.scenario
                    else goal_from_poses(args.poses, goal_id, utime))
+    key = read_key(args.key) if args.key else None
     url = None if args.dry_run else lcm_url(args.url)
     if args.print:
-        print(show(message))
+        print(show(message) + (f"\n  signed with the key of {args.key}" if key else ""))
     if url:
         try:
             bus = lcm.LCM(url)
@@ -287,8 +329,9 @@ def main(argv=None):
         if args.wait is not None:
             bus.subscribe(args.status_channel,
                           lambda channel, raw: verdicts.append(msgs.planner_status_t.decode(raw)))
-        bus.publish(args.channel, message.encode())
-        print(f"sent {describe(message)} on {args.channel}")
+        data = signed(message, key, time.time_ns() // 1000).encode() if key else message.encode()
+        bus.publish(args.channel, data)
+        print(f"sent {describe(message)}{', signed,' if key else ''} on {args.channel}")
         if args.wait is not None:
             return wait_for_verdict(bus, verdicts, message.goal_id, args.wait)
     return 0

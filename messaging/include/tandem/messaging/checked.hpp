@@ -55,6 +55,17 @@ std::string validate(const T& msg, int max_bytes = kMaxMessageBytes);
 template <Message T>
 std::vector<std::uint8_t> encode_to_vector(const T& msg, int max_bytes = kMaxMessageBytes);
 
+// Returns "" when every string of a (decoded) message is at most max_bytes long, else names the
+// first that is not: a receiver's own bound on names and ids, tighter than the message's size.
+template <Message T>
+std::string check_string_lengths(const T& msg, std::size_t max_bytes);
+
+// What a receiver accepts: a message's size and the length of each of its strings.
+struct DecodeLimits {
+  int max_bytes = kMaxMessageBytes;
+  std::size_t max_string_bytes = static_cast<std::size_t>(kMaxMessageBytes);
+};
+
 // T's fingerprint computed from the generated field lists as lcm-gen computes it; equal to
 // T::getHash() when tandem_lcm_reflect_gen read the .lcm file as lcm-gen did.
 template <Message T>
@@ -305,7 +316,46 @@ std::int64_t checked_encoded_size(const T& msg, Report& r, int max_bytes) {
 
 std::string prefixed(std::string_view type, const std::string& what);
 
+template <Message T>
+void check_strings(const T& msg, Report& r, std::size_t max_bytes);
+
+template <class V>
+void check_strings_of(const V& value, std::string_view field, Report& r, std::size_t max_bytes) {
+  if constexpr (IsVector<V>::value || std::is_array_v<V>) {
+    if constexpr (!kFixedSize<std::remove_cvref_t<decltype(value[0])>>) {
+      for (std::size_t i = 0; i < std::size(value) && r.ok(); ++i) {
+        r.push(field, static_cast<std::int64_t>(i));
+        check_strings_of(value[i], {}, r, max_bytes);
+        r.pop();
+      }
+    }
+  } else if constexpr (std::is_same_v<V, std::string>) {
+    if (value.size() > max_bytes) {
+      r.fail("field " + r.where(field) + " is a string of " + std::to_string(value.size()) +
+             " bytes, more than the limit of " + std::to_string(max_bytes));
+    }
+  } else if constexpr (!kFixedSize<V>) {
+    if (!field.empty()) r.push(field);
+    check_strings(value, r, max_bytes);
+    if (!field.empty()) r.pop();
+  }
+}
+
+template <Message T>
+void check_strings(const T& msg, Report& r, std::size_t max_bytes) {
+  Reflect<T>::visit(msg, [&](std::string_view name, const auto& member, const auto&) {
+    if (r.ok()) check_strings_of(member, name, r, max_bytes);
+  });
+}
+
 }  // namespace detail
+
+template <Message T>
+std::string check_string_lengths(const T& msg, std::size_t max_bytes) {
+  detail::Report r(Reflect<T>::name);
+  detail::check_strings(msg, r, max_bytes);
+  return r.error();
+}
 
 template <Message T>
 std::string validate(const T& msg, int max_bytes) {
