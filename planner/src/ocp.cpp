@@ -187,6 +187,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   std::vector<Number> x_start;     ///< where the next solve starts (the guess if empty)
   /// Ipopt stops at the first iteration after this time.
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  /// And at the first iteration after this is set (OcpSolver::set_stop), if not null.
+  const std::atomic<bool>* stop = nullptr;
 
   /// A collision constraint: sphere pair p (index into the candidate pairs) at knot k.
   struct CollisionRow {
@@ -798,7 +800,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number,
                              Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
-    return std::chrono::steady_clock::now() < deadline;
+    return std::chrono::steady_clock::now() < deadline && !(stop && stop->load());
   }
 
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
@@ -1821,6 +1823,7 @@ struct OcpSolver::Impl {
   OcpProblem accepted_problem;
   std::vector<std::vector<Eigen::VectorXd>> accepted_q_goal;
   int dropped = 0;
+  const std::atomic<bool>* stop = nullptr;  ///< set_stop
 
   OcpSolution finish(Ipopt::ApplicationReturnStatus status,
                      std::chrono::steady_clock::time_point start, int iterations, int rounds) {
@@ -1836,7 +1839,8 @@ struct OcpSolver::Impl {
     seen = true;
     solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
     if (status == Ipopt::User_Requested_Stop)
-      solution.message = "out of time (Ipopt stopped at the deadline)";
+      solution.message = stop && stop->load() ? "stopped (the planner is stopping)"
+                                              : "out of time (Ipopt stopped at the deadline)";
     else if (!solved)
       solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
     return solution;
@@ -1885,6 +1889,10 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
 
 OcpSolver::~OcpSolver() = default;
 
+void OcpSolver::set_stop(const std::atomic<bool>* stop) {
+  impl_->stop = stop;
+}
+
 OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   Impl& s = *impl_;
   s.accepted.reset();
@@ -1903,6 +1911,15 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
   const double setup_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
+  // The budget covers the setup too: a goal of many waypoints spends it on inverse kinematics.
+  if (time_budget > 0.0 && setup_time >= time_budget) {
+    failed.status = OcpStatus::kSolverFailed;
+    failed.message = "out of time: the setup (inverse kinematics, the NLP) took " +
+                     std::to_string(setup_time) + " s of the " + std::to_string(time_budget) +
+                     " s budget";
+    failed.setup_time = setup_time;
+    return failed;
+  }
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
   if (s.settings.transcription == Transcription::kMultipleShooting) {
     OcpSolution solution =
@@ -1914,7 +1931,8 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   std::vector<Row> active = s.nlp->close_pairs(guess.data(), s.settings.screening_distance);
   s.nlp->set_active(active);
   int iterations = 0, rounds = 0;
-  s.nlp->deadline = deadline_after(start, time_budget);
+  s.nlp->deadline = deadline_after(setup, time_budget);
+  s.nlp->stop = s.stop;
   const Ipopt::ApplicationReturnStatus status = solve_screened(
       *s.app, s.nlp, active, s.settings, false, s.settings.max_iterations, iterations, rounds);
   OcpSolution solution = s.finish(status, start, iterations, rounds);
@@ -2053,6 +2071,7 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
                     s.settings.resolve_barrier_init);
   const auto start = std::chrono::steady_clock::now();
   s.nlp->deadline = deadline_after(start, time_budget);
+  s.nlp->stop = s.stop;
   int iterations = 0, rounds = 0;
   const Ipopt::ApplicationReturnStatus status = solve_screened(
       *s.app, s.nlp, merged, s.settings, reuse, s.settings.warm_max_iterations, iterations, rounds);

@@ -7,6 +7,7 @@
 // YAML's acceleration limits (INT; FD: platform accelerations and URDF efforts), sphere
 // collisions (self and inter-robot) and cooperative grasps. Hermite-Simpson and multiple
 // shooting build on it.
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -270,6 +271,8 @@ class OcpSolver {
   /// Exchanges the two solvers' problems, NLPs and accepted solutions: a replanner solves a
   /// new problem on a second solver while the first keeps the plan in force to re-solve.
   void swap(OcpSolver& other) noexcept { impl_.swap(other.impl_); }
+  /// Solves stop at Ipopt's next iteration once *stop is set (a stopping daemon); null: never.
+  void set_stop(const std::atomic<bool>* stop);
 
  private:
   struct Impl;
