@@ -6,6 +6,8 @@
 #include <cstring>
 #include <iostream>
 
+#include <unistd.h>
+
 #include "tandem/dynamics/error.hpp"
 #include "tandem/planner/daemon.hpp"
 
@@ -14,6 +16,16 @@ std::atomic<bool> stop{false};
 void on_signal(int) {
   stop = true;
 }
+// SIGHUP, SIGUSR1, SIGUSR2 would end the process (their default): said on stderr and ignored.
+// The configuration is read once (a reload would change robots and channels under a running
+// loop): restart the daemon to read it again.
+void on_ignored(int signal) {
+  const char* what = signal == SIGHUP    ? "tandem-planner: SIGHUP ignored (restart to reload)\n"
+                     : signal == SIGUSR1 ? "tandem-planner: SIGUSR1 ignored\n"
+                                         : "tandem-planner: SIGUSR2 ignored\n";
+  const ssize_t written = write(STDERR_FILENO, what, std::strlen(what));
+  (void)written;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -21,6 +33,10 @@ int main(int argc, char** argv) {
     std::cerr << "usage: tandem-planner CONFIG.yaml [--url LCM_URL]\n";
     return 2;
   }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  for (const int s : {SIGHUP, SIGUSR1, SIGUSR2}) std::signal(s, on_ignored);
+  std::signal(SIGPIPE, SIG_IGN);  // a TCP provider's closed peer is an error, not an end
   tandem::planner::keep_solver_memory_on_heap();
   try {
     tandem::planner::PlannerConfig config = tandem::planner::load_planner_config(argv[1]);
@@ -35,9 +51,7 @@ int main(int argc, char** argv) {
     if (!lcm.good()) throw tandem::Error("cannot open LCM at '" + url + "'");
     std::vector<const tandem::description::RobotDescription*> robots;
     for (const auto& r : config.robots) robots.push_back(r.get());
-    tandem::planner::PlannerDaemon daemon(lcm, robots, config.replan, config.channels);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    tandem::planner::PlannerDaemon daemon(lcm, robots, config.replan, config.channels, config.auth);
     std::printf("tandem-planner: %zu robots, LCM %s, states on %s, goals on %s\n", robots.size(),
                 url.c_str(), config.channels.state.c_str(), config.channels.goal.c_str());
     std::fflush(stdout);

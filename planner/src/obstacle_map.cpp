@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/messaging/quote.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -455,11 +456,11 @@ std::shared_ptr<const ObstacleMap> obstacle_map_from_message(const tandem::octom
                                                              const ObstacleMapOptions& options,
                                                              const SelfFilter& filter) {
   if (msg.frame != "world")
-    throw Error("octomap_t.frame: '" + msg.frame +
-                "', expected 'world' (maps are in world "
-                "coordinates)");
+    throw Error("octomap_t.frame: " + messaging::quote(msg.frame) +
+                ", expected 'world' (maps are in world coordinates)");
   if (msg.id != "OcTree")
-    throw Error("octomap_t.id: '" + msg.id + "': only OcTree (occupancy) maps are supported");
+    throw Error("octomap_t.id: " + messaging::quote(msg.id) +
+                ": only OcTree (occupancy) maps are supported");
   if (msg.binary != 0 && msg.binary != 1)
     throw Error("octomap_t.binary: " + std::to_string(msg.binary) + ", expected 0 or 1");
   if (msg.num_bytes < 0 || static_cast<std::size_t>(msg.num_bytes) != msg.data.size())

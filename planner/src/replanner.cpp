@@ -8,6 +8,7 @@
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/messaging/checked.hpp"
+#include "tandem/messaging/quote.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/verification.hpp"
@@ -17,8 +18,18 @@ namespace {
 
 using Status = tandem::planner_status_t;
 
+using messaging::quote;
+
 // s from a plan's publication to its arrival at the robots, allowed for in its start time.
 constexpr double kLatency = 0.01;
+// us: utimes beyond are refused (sums of times cannot overflow; a double holds them exactly).
+constexpr int64_t kMaxUtime = int64_t{1} << 53;
+// A status message longer than this is cut (every field it quotes is bounded already).
+constexpr std::size_t kMaxStatusBytes = 4096;
+
+int64_t micros(double seconds) {
+  return static_cast<int64_t>(std::llround(seconds * 1e6));
+}
 
 std::string str(double v) {
   std::ostringstream s;
@@ -30,7 +41,7 @@ std::string str(double v) {
 std::string load_pose(const tandem::pose_t& pose, const description::RobotDescription& robot,
                       FrameTarget& target) {
   if (!robot.model->has_frame(pose.frame))
-    return "robot '" + robot.name + "' has no frame '" + pose.frame + "'";
+    return "robot '" + robot.name + "' has no frame " + quote(pose.frame);
   target.frame = robot.model->frame_id(pose.frame);
   const Eigen::Vector3d p(pose.position[0], pose.position[1], pose.position[2]);
   const Eigen::Quaterniond q(pose.orientation[0], pose.orientation[1], pose.orientation[2],
@@ -38,11 +49,14 @@ std::string load_pose(const tandem::pose_t& pose, const description::RobotDescri
   if (!p.allFinite()) return "position of frame '" + pose.frame + "' is not finite";
   if (!q.coeffs().allFinite()) return "orientation of frame '" + pose.frame + "' is not finite";
   target.pose.p = p;
-  target.orientation = q.norm() != 0.0;  // pose_t: the zero quaternion prescribes no orientation
+  // pose_t: only the zero quaternion prescribes no orientation; a tiny one (norm 1e-200, whose
+  // squared norm underflows to 0) is not a unit quaternion.
+  target.orientation = !q.coeffs().isZero(0.0);
   if (!target.orientation) return "";
-  if (std::abs(q.norm() - 1.0) > 1e-3)
-    return "orientation of frame '" + pose.frame + "' is not a unit quaternion (norm " +
-           str(q.norm()) + ")";
+  const double norm = q.coeffs().stableNorm();
+  if (std::abs(norm - 1.0) > 1e-3)
+    return "orientation of frame '" + pose.frame + "' is not a unit quaternion (norm " + str(norm) +
+           "; all four zero: position only)";
   target.pose.R = q.normalized().toRotationMatrix();
   return "";
 }
@@ -87,7 +101,22 @@ Replanner::Replanner(std::vector<const description::RobotDescription*> robots,
   if (!(settings.period > 0.0) || !(settings.deadline_fraction > 0.0) ||
       !(settings.min_horizon >= 0.0) || !(settings.state_timeout > 0.0))
     throw Error("replanner: period, deadline_fraction and state_timeout must be > 0");
+  const InputLimits& l = settings.limits;
+  if (!(settings.future_tolerance > 0.0) || settings.clock_jump_states < 1 ||
+      !(settings.effort_slack >= 0.0) || settings.refusals_per_second < 1 ||
+      l.max_message_bytes < 1 || l.max_string_bytes < 1 || l.max_waypoints < 1 || l.max_poses < 1 ||
+      l.max_grasps < 0 || l.max_holders < 2)
+    throw Error(
+        "replanner: future_tolerance, clock_jump_states, refusals_per_second and the limits must "
+        "be positive (max_grasps >= 0, max_holders >= 2), effort_slack >= 0");
   states_.resize(robots_.size());
+  clocks_.resize(robots_.size());
+}
+
+void Replanner::set_stop(const std::atomic<bool>* stop) {
+  stop_ = stop;
+  solver_.set_stop(stop);
+  map_solver_.set_stop(stop);
 }
 
 std::string Replanner::state_error(const tandem::robot_state_t& msg) const {
@@ -101,8 +130,10 @@ std::string Replanner::check_fields(const tandem::robot_state_t& msg, size_t& ro
   robot = robots_.size();
   for (size_t r = 0; r < robots_.size(); ++r)
     if (robots_[r]->name == msg.robot_id) robot = r;
-  if (robot == robots_.size()) return "state of unknown robot '" + msg.robot_id + "'";
+  if (robot == robots_.size()) return "state of unknown robot " + quote(msg.robot_id);
   const std::string who = "state of robot '" + msg.robot_id + "': ";
+  if (msg.utime < 0 || msg.utime >= kMaxUtime)
+    return who + "utime " + std::to_string(msg.utime) + " is outside [0, 2^53) us";
   const auto& model = *robots_[robot]->model;
   m.q.resize(model.nv());
   m.qd.resize(model.nv());
@@ -112,18 +143,23 @@ std::string Replanner::check_fields(const tandem::robot_state_t& msg, size_t& ro
     int j = -1;
     for (int k = 0; k < model.nv(); ++k)
       if (model.joint(k).name == name) j = k;
-    if (j < 0) return who + "unknown joint '" + name + "'";
+    if (j < 0) return who + "unknown joint " + quote(name);
     if (seen[static_cast<size_t>(j)]) return who + "joint '" + name + "' given twice";
     seen[static_cast<size_t>(j)] = true;
     const auto& joint = model.joint(j);
     const double q = msg.q[static_cast<size_t>(i)], qd = msg.qd[static_cast<size_t>(i)];
-    if (!std::isfinite(q) || !std::isfinite(qd)) return who + "joint '" + name + "' not finite";
+    const double tau = msg.tau[static_cast<size_t>(i)];
+    if (!std::isfinite(q) || !std::isfinite(qd) || !std::isfinite(tau))
+      return who + "joint '" + name + "' not finite";
     if (q < joint.lower - settings_.position_slack || q > joint.upper + settings_.position_slack)
       return who + "joint '" + name + "' at " + str(q) + ", beyond its limits [" +
              str(joint.lower) + ", " + str(joint.upper) + "]";
     if (std::abs(qd) > (1.0 + settings_.velocity_slack) * joint.velocity_limit)
       return who + "joint '" + name + "' velocity " + str(qd) + " beyond its limit " +
              str(joint.velocity_limit);
+    if (std::abs(tau) > (1.0 + settings_.effort_slack) * joint.effort_limit)
+      return who + "joint '" + name + "' effort " + str(tau) + " beyond its limit " +
+             str(joint.effort_limit);
     m.q[j] = std::clamp(q, joint.lower, joint.upper);
     m.qd[j] = std::clamp(qd, -joint.velocity_limit, joint.velocity_limit);
   }
@@ -132,46 +168,173 @@ std::string Replanner::check_fields(const tandem::robot_state_t& msg, size_t& ro
   return "";
 }
 
-std::string Replanner::check_state(const tandem::robot_state_t& msg, size_t& robot,
-                                   Measured& m) const {
-  const std::string error = check_fields(msg, robot, m);
-  if (!error.empty()) return error;
-  const std::string who = "state of robot '" + msg.robot_id + "': ";
+std::string Replanner::check_time(size_t robot, const tandem::robot_state_t& msg,
+                                  std::optional<int64_t> received, bool& disagrees) const {
+  disagrees = false;
   const Measured& last = states_[robot];
-  if (last.valid && msg.utime < last.utime)
-    return who + "stale: utime " + std::to_string(msg.utime) + " is before the last state's " +
-           std::to_string(last.utime);
-  if (msg.utime < now_ - static_cast<int64_t>(settings_.state_timeout * 1e6))
-    return who + "stale: utime " + std::to_string(msg.utime) + " is more than " +
-           str(settings_.state_timeout) + " s before the newest state's " + std::to_string(now_);
-  m.valid = true;
-  m.utime = msg.utime;
+  if (!last.valid) return "";
+  const std::string who = "state of robot '" + msg.robot_id + "': ";
+  const std::string at = "utime " + std::to_string(msg.utime);
+  disagrees = true;
+  if (received) {
+    // Against the robot's clock as its accepted states showed it, at this state's receipt.
+    const int64_t ahead = msg.utime - (*received + clocks_[robot].offset);
+    if (ahead > micros(settings_.future_tolerance))
+      return who + "from the future: " + at + " is " + str(1e-6 * static_cast<double>(ahead)) +
+             " s ahead of the robot's clock (as its states showed it)";
+    if (ahead < -micros(settings_.state_timeout))
+      return who + "stale: " + at + ", measured " + str(-1e-6 * static_cast<double>(ahead)) +
+             " s before it arrived (by the robot's clock as its states showed it)";
+    // Only out of order, within the bounds: refused, and no sign of a new clock.
+    disagrees = false;
+  } else if (msg.utime - last.utime > micros(settings_.future_tolerance)) {
+    return who + "from the future: " + at + " is " +
+           str(1e-6 * static_cast<double>(msg.utime - last.utime)) + " s after the last state's " +
+           std::to_string(last.utime) + " (more than future_tolerance)";
+  }
+  if (msg.utime < last.utime)
+    return who + "stale: " + at + " is before the last state's " + std::to_string(last.utime);
+  disagrees = false;
   return "";
 }
 
+bool Replanner::clock_candidate(size_t robot, const tandem::robot_state_t& msg,
+                                std::optional<int64_t> received) {
+  RobotClock& c = clocks_[robot];
+  const int64_t tolerance = micros(settings_.future_tolerance);
+  const int64_t offset = received ? msg.utime - *received : 0;
+  // Consistent: later than the one before (a clock that stands still is none), on the same clock
+  // (with receipts: the same offset; without: within future_tolerance of it).
+  const bool consistent = c.candidates > 0 && msg.utime > c.candidate_utime &&
+                          (received ? std::abs(offset - c.candidate_offset) <= tolerance
+                                    : msg.utime - c.candidate_utime <= tolerance);
+  if (!consistent) {
+    c.candidates = 0;
+    c.candidate_offset = offset;
+  }
+  c.candidate_utime = msg.utime;
+  return ++c.candidates >= settings_.clock_jump_states;
+}
+
+void Replanner::accept_state(size_t robot, Measured m, std::optional<int64_t> received) {
+  RobotClock& c = clocks_[robot];
+  if (received) {
+    // The largest offset of the accepted states (a receipt delay only lowers it), falling at
+    // most 1 ms a second, so a clock slower than the planner's stays known.
+    const int64_t offset = m.utime - *received;
+    c.offset =
+        states_[robot].valid
+            ? std::max(offset, c.offset - std::max<int64_t>(*received - c.offset_at, 0) / 1000)
+            : offset;
+    c.offset_at = *received;
+    m.received = *received;
+  }
+  c.refused.clear();
+  c.candidates = 0;
+  m.valid = true;
+  states_[robot] = std::move(m);
+  now_ = std::max(now_, states_[robot].utime);
+}
+
 void Replanner::on_state(const tandem::robot_state_t& msg) {
+  on_state(msg, clock_ ? std::optional<int64_t>(clock_()) : std::nullopt);
+}
+
+void Replanner::on_state(const tandem::robot_state_t& msg, int64_t received) {
+  on_state(msg, clock_ ? std::optional<int64_t>(received) : std::nullopt);
+}
+
+void Replanner::on_state(const tandem::robot_state_t& msg, std::optional<int64_t> received) {
   size_t robot = 0;
   Measured m;
-  const std::string error = check_state(msg, robot, m);
-  if (!error.empty()) {
-    report(error);
+  const std::string bad = check_fields(msg, robot, m);
+  if (robot == robots_.size()) {
+    refuse("state of an unknown robot", state_, bad, goal_id_);
     return;
   }
-  states_[robot] = std::move(m);
-  now_ = std::max(now_, msg.utime);
+  const std::string kind = "state of " + robots_[robot]->name;
+  if (!bad.empty()) {  // its robot's newest state is refused: nothing is planned from it
+    clocks_[robot].refused = bad;
+    refuse(kind, state_, bad, goal_id_);
+    return;
+  }
+  bool disagrees = false;
+  const std::string late = check_time(robot, msg, received, disagrees);
+  m.utime = msg.utime;
+  if (late.empty()) {
+    accept_state(robot, std::move(m), received);
+    return;
+  }
+  if (!disagrees) {  // out of order: the robot's newest state stands
+    refuse(kind, state_, late, goal_id_);
+    return;
+  }
+  if (!clock_candidate(robot, msg, received)) {
+    clocks_[robot].refused = late;
+    refuse(kind, state_,
+           late + " (" + std::to_string(clocks_[robot].candidates) + " of " +
+               std::to_string(settings_.clock_jump_states) +
+               " consistent states in a row make a new clock)",
+           goal_id_);
+    return;
+  }
+  // A new clock (the robot restarted, or its clock was set): the states before it are of
+  // another time, and so is the plan in force.
+  const double jump = 1e-6 * static_cast<double>(msg.utime - states_[robot].utime);
+  states_[robot].valid = false;
+  accept_state(robot, std::move(m), received);
+  now_ = 0;
+  for (const Measured& s : states_)
+    if (s.valid) now_ = std::max(now_, s.utime);
+  last_cycle_ = std::min(last_cycle_, now_);
+  const std::string what = "robot '" + robots_[robot]->name + "': its clock jumped by " +
+                           str(jump) + " s (a restart?), taken after " +
+                           std::to_string(settings_.clock_jump_states) + " consistent states";
+  if (state_ == Status::EXECUTING) {
+    state_ = Status::FAILED;
+    map_attempts_ = 0;
+    status(state_, what + "; goal " + std::to_string(goal_id_) + " abandoned: plan " +
+                       std::to_string(plan_id_) + " is of the old clock (send the goal again)");
+  } else {
+    report(what);
+  }
 }
 
 std::string Replanner::check_goal(const tandem::goal_t& msg, OcpProblem& p) const {
   p.robots.clear();
   for (const auto* robot : robots_) p.robots.push_back({robot, {}, {}});
   if (msg.num_robots < 1) return "no robot";
+  // The limits first, before any work on the waypoints (inverse kinematics, the NLP).
+  const InputLimits& limits = settings_.limits;
+  if (static_cast<size_t>(msg.num_robots) > robots_.size())
+    return std::to_string(msg.num_robots) + " robots, this planner plans for " +
+           std::to_string(robots_.size());
+  if (msg.num_grasps > limits.max_grasps)
+    return std::to_string(msg.num_grasps) + " grasps, more than limits.max_grasps (" +
+           std::to_string(limits.max_grasps) + ")";
+  for (const auto& g : msg.robots) {
+    const std::string who = "robot " + quote(g.robot_id) + ": ";
+    if (g.num_waypoints > limits.max_waypoints)
+      return who + std::to_string(g.num_waypoints) +
+             " waypoints, more than limits.max_waypoints (" + std::to_string(limits.max_waypoints) +
+             ")";
+    for (size_t w = 0; w < g.waypoints.size(); ++w)
+      if (g.waypoints[w].num_poses > limits.max_poses)
+        return who + "waypoint " + std::to_string(w) + " has " +
+               std::to_string(g.waypoints[w].num_poses) + " poses, more than limits.max_poses (" +
+               std::to_string(limits.max_poses) + ")";
+  }
+  for (const auto& g : msg.grasps)
+    if (g.num_holders > limits.max_holders)
+      return "a grasp of " + std::to_string(g.num_holders) +
+             " holders, more than limits.max_holders (" + std::to_string(limits.max_holders) + ")";
   int phases = 0;
   std::vector<bool> named(robots_.size(), false);
   for (const auto& g : msg.robots) {
     size_t r = robots_.size();
     for (size_t i = 0; i < robots_.size(); ++i)
       if (robots_[i]->name == g.robot_id) r = i;
-    if (r == robots_.size()) return "unknown robot '" + g.robot_id + "'";
+    if (r == robots_.size()) return "unknown robot " + quote(g.robot_id);
     if (named[r]) return "robot '" + g.robot_id + "' named twice";
     named[r] = true;
     if (g.num_waypoints == 0) continue;  // it follows a grasp, or stays where it is
@@ -203,9 +366,9 @@ std::string Replanner::check_goal(const tandem::goal_t& msg, OcpProblem& p) cons
       int r = -1;
       for (size_t i = 0; i < robots_.size(); ++i)
         if (robots_[i]->name == id) r = static_cast<int>(i);
-      if (r < 0) return "grasp: unknown robot '" + id + "'";
+      if (r < 0) return "grasp: unknown robot " + quote(id);
       if (!robots_[static_cast<size_t>(r)]->model->has_frame(frame))
-        return "grasp: robot '" + id + "' has no frame '" + frame + "'";
+        return "grasp: robot '" + id + "' has no frame " + quote(frame);
       grasp.holders.push_back({r, robots_[static_cast<size_t>(r)]->model->frame_id(frame)});
     }
     p.grasps.push_back(grasp);
@@ -217,7 +380,7 @@ void Replanner::on_goal(const tandem::goal_t& msg) {
   const std::string who = "goal " + std::to_string(msg.goal_id);
   if (msg.command == tandem::goal_t::CANCEL) {
     if (msg.goal_id != goal_id_ || (state_ != Status::PLANNING && state_ != Status::EXECUTING)) {
-      report("cancel of " + who + ": not the goal being worked on");
+      refuse("goal", state_, "cancel of " + who + ": not the goal being worked on", goal_id_);
       return;
     }
     pending_ = false;
@@ -227,28 +390,92 @@ void Replanner::on_goal(const tandem::goal_t& msg) {
     return;
   }
   if (msg.command != tandem::goal_t::GOAL) {
-    report(who + ": unknown command " + std::to_string(msg.command));
+    refuse("goal", state_, who + ": unknown command " + std::to_string(msg.command), goal_id_);
     return;
   }
   if (msg.goal_id == goal_id_ && (state_ == Status::PLANNING || state_ == Status::EXECUTING)) {
-    report(who + " is already being worked on: ignored");
+    refuse("goal", state_, who + " is already being worked on: ignored", goal_id_);
     return;
   }
   OcpProblem goal;
   const std::string error = check_goal(msg, goal);
   if (!error.empty()) {
-    status(Status::REJECTED, who + ": " + error, msg.goal_id);
+    refuse("goal", Status::REJECTED, who + ": " + error, msg.goal_id);
     return;
   }
   goal_ = std::move(goal);
   goal_id_ = msg.goal_id;
   pending_ = true;
+  waiting_said_ = false;
   map_attempts_ = 0;  // the new goal is solved with the map in force
   state_ = Status::PLANNING;
 }
 
 void Replanner::on_bad_message(const std::string& channel, const std::string& error) {
-  report("bad message on " + channel + ": " + error);
+  refuse("message on " + channel, state_, "bad message on " + channel + ": " + error, goal_id_);
+}
+
+void Replanner::on_refused(const std::string& kind, const std::string& message,
+                           std::optional<int64_t> rejected_goal) {
+  if (rejected_goal)
+    refuse(kind, Status::REJECTED, message, *rejected_goal);
+  else
+    refuse(kind, state_, message, goal_id_);
+}
+
+void Replanner::on_error(const std::string& what) {
+  const std::string error = "internal error: " + what;
+  if (state_ != Status::PLANNING && state_ != Status::EXECUTING) {
+    refuse("internal error", state_, error, goal_id_);
+    return;
+  }
+  // What threw may have left the goal half done: it fails, the plan in force runs on.
+  pending_ = false;
+  map_attempts_ = 0;
+  state_ = Status::FAILED;
+  status(state_, "goal " + std::to_string(goal_id_) + ": " + error +
+                     (plan_id_ > 0 ? "; plan " + std::to_string(plan_id_) + " stays" : ""));
+}
+
+// ---- refusal statuses, rate-limited per kind ----
+int64_t Replanner::limiter_time() const {
+  return clock_ ? clock_() : now_;
+}
+
+void Replanner::refuse(const std::string& kind, int8_t state, const std::string& message,
+                       int64_t goal_id) {
+  RateLimit& limit = refusals_[kind];
+  const int64_t t = limiter_time();
+  if (t - limit.window >= 1'000'000 || t < limit.window) {
+    if (limit.suppressed > 0) flush_refusals();
+    limit.window = t;
+    limit.sent = 0;
+  }
+  if (limit.sent < settings_.refusals_per_second) {
+    ++limit.sent;
+    status(state, message, goal_id);
+    return;
+  }
+  ++limit.suppressed;
+  limit.last = message;
+  limit.state = state;
+  limit.goal_id = goal_id;
+}
+
+void Replanner::flush_refusals() {
+  const int64_t t = limiter_time();
+  for (auto& [kind, limit] : refusals_) {
+    if (limit.suppressed == 0 || (t - limit.window < 1'000'000 && t >= limit.window)) continue;
+    const int more = limit.suppressed - 1;
+    limit.suppressed = 0;
+    limit.window = t;
+    limit.sent = 1;
+    status(limit.state,
+           limit.last + (more > 0 ? " (and " + std::to_string(more) +
+                                        " more like it within a second, not reported one by one)"
+                                  : ""),
+           limit.goal_id);
+  }
 }
 
 void Replanner::on_silence(double seconds) {
@@ -257,29 +484,53 @@ void Replanner::on_silence(double seconds) {
 }
 
 std::string Replanner::missing_states() const {
+  const int64_t timeout = micros(settings_.state_timeout);
+  const int64_t time = clock_ ? clock_() : 0;
   for (size_t r = 0; r < robots_.size(); ++r) {
-    if (!states_[r].valid) return "no state of robot '" + robots_[r]->name + "' yet";
-    if (now_ - states_[r].utime > static_cast<int64_t>(settings_.state_timeout * 1e6))
-      return "the state of robot '" + robots_[r]->name + "' is " +
+    const std::string who = "robot '" + robots_[r]->name + "'";
+    if (!states_[r].valid) return "no state of " + who + " yet";
+    if (!clocks_[r].refused.empty())
+      return "the newest state of " + who + " was refused (" + clocks_[r].refused + ")";
+    if (now_ - states_[r].utime > timeout)
+      return "the state of " + who + " is " +
              str(1e-6 * static_cast<double>(now_ - states_[r].utime)) + " s old";
+    if (clock_ && time - states_[r].received > timeout)
+      return "the newest state of " + who + " arrived " +
+             str(1e-6 * static_cast<double>(time - states_[r].received)) + " s ago";
   }
   return "";
 }
 
 void Replanner::update() {
-  if (pending_map_ && missing_states().empty()) build_map();
+  flush_refusals();
+  if (map_build_.valid() &&
+      map_build_.wait_for(std::chrono::seconds(0)) == std::future_status::ready)
+    take_map(map_build_.get());
+  const std::string missing = missing_states();
+  if (pending_map_ && !map_build_.valid() && missing.empty()) start_map_build();
   if (pending_) {
-    const std::string missing = missing_states();
-    if (missing.empty())
+    // Waiting is said at once, then every status_period (of the planner's clock, if it has one:
+    // while every state is refused, the robots' clock stands still).
+    if (missing.empty()) {
       solve_new_goal();
-    else if (now_ - last_status_ >= static_cast<int64_t>(settings_.status_period * 1e6))
+    } else if (!waiting_said_ ||
+               limiter_time() - last_waiting_ >= micros(settings_.status_period)) {
+      waiting_said_ = true;
+      last_waiting_ = limiter_time();
       status(state_, "waiting: " + missing);
+    }
   } else if (state_ == Status::EXECUTING) {
-    check_reached();
-    if (state_ == Status::EXECUTING) map_attempts_ > 0 ? replan_for_map() : resolve();
+    // A robot stale or refused: where it is is not known, so neither a re-solve nor whether the
+    // goal is reached; the plan in force runs on.
+    if (!missing.empty()) {
+      refuse("re-solve", state_,
+             "no re-solve: " + missing + "; plan " + std::to_string(plan_id_) + " stays", goal_id_);
+    } else {
+      check_reached();
+      if (state_ == Status::EXECUTING) map_attempts_ > 0 ? replan_for_map() : resolve();
+    }
   }
-  if (now_ - last_status_ >= static_cast<int64_t>(settings_.status_period * 1e6))
-    status(state_, "");
+  if (now_ - last_status_ >= micros(settings_.status_period)) status(state_, "");
 }
 
 void Replanner::solve_new_goal() {
@@ -347,7 +598,7 @@ void Replanner::solve_new_goal() {
     const int64_t start = now_ + static_cast<int64_t>(std::llround((spent + kLatency) * 1e6));
     error =
         s.status == OcpStatus::kSolved ? check_plan(solver_.problem(), s, start, msg) : s.message;
-    if (error.empty() || s.status == OcpStatus::kInvalidStart) break;
+    if (error.empty() || s.status == OcpStatus::kInvalidStart || (stop_ && *stop_)) break;
   }
   last_solve_ = s;
   if (!error.empty()) {
@@ -383,7 +634,8 @@ void Replanner::resolve() {
   if (phase_end - start < settings_.min_horizon) return;  // the plan runs out instead
   const std::string missing = missing_states();
   if (!missing.empty()) {
-    report("no re-solve: " + missing + "; plan " + std::to_string(plan_id_) + " stays");
+    refuse("re-solve", state_,
+           "no re-solve: " + missing + "; plan " + std::to_string(plan_id_) + " stays", goal_id_);
     return;
   }
   std::vector<Eigen::VectorXd> q0, qd0;
@@ -456,8 +708,10 @@ void Replanner::on_map(const tandem::octomap_t& msg) {
 }
 
 void Replanner::on_bad_map(const std::string& error) {
-  report("map refused: " + error + "; " +
-         (map_ ? "the map in force stays (" + map_->source() + ")" : "no map in force"));
+  refuse("map", state_,
+         "map refused: " + error + "; " +
+             (map_ ? "the map in force stays (" + map_->source() + ")" : "no map in force"),
+         goal_id_);
 }
 
 namespace {
@@ -470,37 +724,48 @@ bool same_obstacles(const ObstacleMap& a, const ObstacleMap& b) {
 }
 }  // namespace
 
-// Synchronous, on the loop's thread: the loop is single-threaded by design, and a replayed log
-// gives the same plans only if a map takes effect at a state's utime, not whenever a build
-// thread finishes. The cost (2-180 ms by map size, bench_obstacles) is kept down by building
-// only the newest of the maps that arrived since the last update.
-void Replanner::build_map() {
-  const tandem::octomap_t msg = std::move(*pending_map_);
-  pending_map_.reset();
+// In update(), so that a replay gives the same plans (a map takes effect at a state's utime);
+// with set_map_worker (run()) on a worker, taken at the first update() after it is built, so
+// that the loop re-solves the plan in force meanwhile (2-180 ms by map size, bench_obstacles; a
+// map at the voxel limit, seconds). Only the newest of the maps that arrived is built.
+void Replanner::start_map_build() {
   // The robots where they are now, holding what the goal grasps: their voxels are not obstacles.
   OcpProblem robots_now;
   for (size_t r = 0; r < robots_.size(); ++r)
     robots_now.robots.push_back({robots_[r], states_[r].q, {}});
   robots_now.grasps = goal_.grasps;
-  const auto start = std::chrono::steady_clock::now();
-  std::shared_ptr<const ObstacleMap> map;
-  try {
-    map = obstacle_map_from_message(msg, settings_.maps,
-                                    self_filter(robots_now, settings_.maps.self_filter));
-  } catch (const Error& e) {
-    on_bad_map(e.what());
+  auto build = [msg = std::move(*pending_map_), options = settings_.maps,
+                filter = self_filter(robots_now, settings_.maps.self_filter)] {
+    MapBuild b;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      b.map = obstacle_map_from_message(msg, options, filter);
+    } catch (const std::exception& e) {  // Error for a bad map, bad_alloc
+      b.error = e.what();
+    }
+    b.ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return b;
+  };
+  pending_map_.reset();
+  if (map_worker_)
+    map_build_ = std::async(std::launch::async, std::move(build));
+  else
+    take_map(build());
+}
+
+void Replanner::take_map(MapBuild build) {
+  if (!build.error.empty()) {
+    on_bad_map(build.error);
     return;
   }
-  const double ms =
-      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const bool same = map_ && same_obstacles(*map_, *map);
-  map_ = std::move(map);
+  const bool same = map_ && same_obstacles(*map_, *build.map);
+  map_ = std::move(build.map);
   ++maps_;
   if (same) return;  // a static map sent again: nothing to say or do
   std::ostringstream what;
   what.precision(3);
   what << "map: " << map_->source() << ", " << map_->size() << " occupied voxels in "
-       << map_->boxes().size() << " boxes, built in " << ms << " ms";
+       << map_->boxes().size() << " boxes, built in " << build.ms << " ms";
   if (state_ == Status::EXECUTING && solver_.has_accepted()) {
     map_attempts_ = 1;
     what << "; replanning goal " << goal_id_;
@@ -711,7 +976,9 @@ void Replanner::status(int8_t state, const std::string& message, int64_t goal_id
   msg.iterations = last_solve_.iterations;
   msg.ipopt_status = last_solve_.ipopt_status;
   msg.t_opt = last_solve_.t_opt;
-  msg.message = message;
+  msg.message = message.size() <= kMaxStatusBytes ? message
+                                                  : message.substr(0, kMaxStatusBytes) + "... (" +
+                                                        std::to_string(message.size()) + " bytes)";
   sink_.publish(msg);
   last_status_ = now_;
 }

@@ -1,7 +1,8 @@
 tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_ocp_fd.cpp
   test_ocp_nlp.cpp test_verification.cpp test_scenario.cpp test_shooting_integrator.cpp
   test_plan_message.cpp test_shooting_ocp.cpp test_ocp_solver.cpp test_daemon_logs.cpp
-  test_obstacle_map.cpp test_ocp_obstacles.cpp test_daemon_maps.cpp test_daemon_run.cpp)
+  test_obstacle_map.cpp test_ocp_obstacles.cpp test_daemon_maps.cpp test_daemon_run.cpp
+  test_daemon_abuse.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner tandem_test_allocation_probe)
 
 # The command line on a shipped scenario: solves, verifies, writes the trajectory.

@@ -1,6 +1,7 @@
 // The planner daemon fed the recorded logs of test/logs (made by tools/record-test-logs) over
-// memq://, message by message as lcm-logplayer would send them: what it publishes is checked
-// against what each log's JSON listing says must happen.
+// memq://, message by message as lcm-logplayer would send them, each received at its log time
+// (the daemon's clock: the replay is deterministic): what it publishes is checked against what
+// each log's JSON listing says must happen.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -68,6 +69,8 @@ Replay replay(const std::string& name, const std::vector<std::string>& robots,
   }
   lcm::LCM lcm("memq://");
   PlannerDaemon daemon(lcm, descriptions, settings);
+  int64_t log_time = 0;
+  daemon.set_clock([&] { return log_time; });
   Replay r;
   messaging::CheckedSubscriber<tandem::trajectory_t> plans(
       lcm, "TANDEM_TRAJECTORY",
@@ -87,6 +90,7 @@ Replay replay(const std::string& name, const std::vector<std::string>& robots,
   int index = 0;
   for (const lcm::LogEvent* e = log.readNextEvent(); e; e = log.readNextEvent(), ++index) {
     const size_t before = r.out.statuses.size();
+    log_time = e->timestamp;
     lcm.publish(e->channel, e->data, static_cast<unsigned>(e->datalen));
     daemon.spin_once(0);
     // What the daemon published in its update, after it had drained its queue.

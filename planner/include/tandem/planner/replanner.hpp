@@ -4,6 +4,13 @@
 // is the robots' clock, the utime of the states received, never the wall clock of arrival, so
 // replaying a log gives the same plans (only the wall-clock deadlines of the solves differ).
 //
+// Time (README, "The planner daemon"): with a clock of its own (set_clock: the daemon's steady
+// clock in run(), a replay's log times), each robot's clock is learned from its states against
+// their receipt: a state ahead of it by more than future_tolerance, or measured more than
+// state_timeout before it arrived, is refused, and clock_jump_states consistent such states in a
+// row become the robot's new clock (a restart). Without one, each robot's last state stands in
+// for its clock. Nothing is planned while a robot's newest state was refused or is stale.
+//
 // A goal is solved cold from the newest states; while its plan runs, the plan is re-solved
 // every period from the newest states, warm-started from the last published plan shifted by the
 // time elapsed (OcpSolver::resolve). A plan is published only when verification at 10x the
@@ -13,7 +20,11 @@
 // Obstacle maps (octomap_t, the whole map) replace the map in force; a map with other obstacles
 // has the goal being executed solved again, cold (the obstacle rows change the NLP), and every
 // plan is verified against the map in force before it is published.
+#include <atomic>
 #include <cstdint>
+#include <functional>
+#include <future>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +50,21 @@ namespace tandem::planner {
 /// with 12, the goals reached alike).
 OcpSettings replanning(OcpSettings s);
 
+/// What one message may ask of the planner (the planner YAML's `limits:`), checked before any
+/// work on it: a goal of 1500 waypoints took a minute and GBs before (inverse kinematics and the
+/// NLP for every waypoint).
+struct InputLimits {
+  int max_message_bytes = 4 << 20;  ///< any message (a map of 1M single voxels takes 2.3 MB)
+  int max_string_bytes = 256;       ///< any string of a message: ids, names, frames
+  int max_waypoints = 32;           ///< per robot of a goal
+  int max_poses = 8;                ///< per waypoint
+  int max_grasps = 4;               ///< per goal
+  int max_holders = 8;              ///< per grasp
+  /// PlannerDaemon::run(): the messages the receiving thread keeps for the planning thread while
+  /// it solves (bytes as received); beyond, messages are dropped and counted.
+  std::size_t max_queued_bytes = 64u << 20;
+};
+
 struct ReplannerSettings {
   OcpSettings ocp = replanning({});  ///< the OCP of every solve
   double period = 0.05;              ///< s of robot time between re-solves
@@ -48,7 +74,25 @@ struct ReplannerSettings {
   /// Near a phase's end few intervals are left to absorb a tracking error: measured (robot A),
   /// the re-solves of the last 0.25 s took 6-30 iterations, those before 1-2.
   double min_horizon = 0.25;
-  double state_timeout = 0.5;  ///< s: a robot whose newest state is older is not planned for
+  /// s: a robot whose newest state is older (than the newest state of all robots, and, with a
+  /// clock, than the planner's time now) is not planned for; and a state measured more than this
+  /// before it arrived is refused.
+  double state_timeout = 0.5;
+  /// s: a state this far ahead of its robot's clock as the planner knows it (with a clock: from
+  /// the states' receipt; without: the robot's last state) is refused. Receipt delays only make
+  /// states look older, so a tight bound is safe; a forged state within it stalls its robot's
+  /// genuine states for at most this long.
+  double future_tolerance = 0.25;
+  /// A robot whose states keep disagreeing with its clock (a restart, behind or ahead): this
+  /// many consistent states in a row become its new clock, and the goal it was executing fails.
+  int clock_jump_states = 10;
+  /// A measured effort beyond (1 + this) times its limit is refused (drives saturate at their
+  /// limit: beyond it, a sensor or a collision is at fault).
+  double effort_slack = 0.5;
+  /// Refusal statuses (bad messages, states, goals, maps) per kind and second; the rest are
+  /// counted, and the next status of its kind says how many ("(N more like it)").
+  int refusals_per_second = 10;
+  InputLimits limits;
   /// Tracking errors within these bands (rad or m, rad/s or m/s, per joint) are the tracking
   /// controller's: a re-solve starts from the plan's own state, plus only what lies beyond them.
   /// Fed back whole, the controller's few mrad made every cooperative re-solve run out of time
@@ -67,8 +111,13 @@ struct ReplannerSettings {
   double status_period = 1.0;     ///< s of robot time between status messages when nothing happens
   int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
   /// How map messages become obstacles (floor, self filter, size limits); the self filter is
-  /// made from the robots' newest states and the grasps of the goal when a map arrives.
-  ObstacleMapOptions maps;
+  /// made from the robots' newest states and the grasps of the goal when a map arrives. At most
+  /// 4 M voxels (a build of about a second, 50 MB; a 76-byte message can ask for 16.7 M).
+  ObstacleMapOptions maps = [] {
+    ObstacleMapOptions o;
+    o.max_voxels = 4'000'000;
+    return o;
+  }();
   /// m: a plan is published only if its verified obstacle clearance is at least
   /// ocp.obstacle_margin minus this. The OCP keeps the margin at the knots; between them the
   /// spheres cut corners by up to 2 mm (measured, the room scenarios).
@@ -97,8 +146,21 @@ class Replanner {
   Replanner(std::vector<const description::RobotDescription*> robots,
             const ReplannerSettings& settings, ReplannerSink& sink);
 
+  /// The planner's own clock (us, monotonic) against which states are checked as they arrive,
+  /// and refusal statuses rate-limited; without one (the default), the robots' clock alone.
+  using Clock = std::function<int64_t()>;
+  void set_clock(Clock clock) { clock_ = std::move(clock); }
+  bool has_clock() const { return static_cast<bool>(clock_); }
+  /// Solves stop at Ipopt's next iteration once *stop is set (null: never).
+  void set_stop(const std::atomic<bool>* stop);
+  /// Maps are built on a worker thread, taken at the first update() after the build (run()),
+  /// instead of within update() (a replay's plans then depend on how fast the build was).
+  void set_map_worker(bool worker) { map_worker_ = worker; }
+
   /// A measured state; refused with a status message naming the problem when it cannot be used.
+  /// `received`: when it arrived, on the clock (us); without, the clock now.
   void on_state(const tandem::robot_state_t& msg);
+  void on_state(const tandem::robot_state_t& msg, int64_t received);
   /// What is wrong with a state in itself (its robot, joints and their values; not its time), ""
   /// when nothing. Reads only what construction fixed, so another thread may call it: the
   /// daemon's receiving thread keeps only the newest state of a robot, and checks each with it
@@ -108,6 +170,14 @@ class Replanner {
   void on_goal(const tandem::goal_t& msg);
   /// A message that could not be decoded: a status message names it.
   void on_bad_message(const std::string& channel, const std::string& error);
+  /// Another refusal, of a kind from a fixed set (never from the message: each kind is counted
+  /// for the rate limit), e.g. the daemon's "goal signature"; with `rejected_goal` a REJECTED
+  /// status of that goal.
+  void on_refused(const std::string& kind, const std::string& message,
+                  std::optional<int64_t> rejected_goal = std::nullopt);
+  /// An exception handling a message or in update(): reported, and the goal being worked on, if
+  /// any, fails (the plan in force stays).
+  void on_error(const std::string& what);
   /// An obstacle map (the whole map). It is built at the next update() once every robot has a
   /// state (only the newest of the maps that arrived meanwhile); a bad one is refused with a
   /// status naming the problem and the map in force stays.
@@ -142,11 +212,44 @@ class Replanner {
   struct Measured {
     bool valid = false;
     int64_t utime = 0;
+    int64_t received = 0;  ///< us, the clock's, when it arrived
     Eigen::VectorXd q, qd;
+  };
+  /// What the planner knows of a robot's clock, and of the states that disagree with it.
+  struct RobotClock {
+    int64_t offset = 0;     ///< us, utime - receipt: the largest of the accepted states'
+    int64_t offset_at = 0;  ///< us, the receipt the offset is from (it may fall 1 ms per s)
+    std::string refused;    ///< why the newest state that arrived was refused, "" if taken
+    int candidates = 0;     ///< disagreeing states in a row, consistent among themselves
+    int64_t candidate_offset = 0, candidate_utime = 0;
+  };
+  /// Refusal statuses of one kind within the current second.
+  struct RateLimit {
+    int64_t window = 0;  ///< us, when the second began (the clock's, else the robots')
+    int sent = 0, suppressed = 0;
+    std::string last;  ///< the last suppressed message, its state and goal
+    int8_t state = 0;
+    int64_t goal_id = 0;
+  };
+  struct MapBuild {
+    std::shared_ptr<const ObstacleMap> map;
+    std::string error;
+    double ms = 0.0;
   };
   /// The goal as a problem, its starts filled in when it is solved (its id is goal_id_).
   std::string check_goal(const tandem::goal_t& msg, OcpProblem& goal) const;
-  std::string check_state(const tandem::robot_state_t& msg, size_t& robot, Measured& m) const;
+  // "" when the state agrees with the robot's clock, else why not; `disagrees`: a sign of a new
+  // clock (not only a state out of order).
+  std::string check_time(size_t robot, const tandem::robot_state_t& msg,
+                         std::optional<int64_t> received, bool& disagrees) const;
+  void accept_state(size_t robot, Measured m, std::optional<int64_t> received);
+  void on_state(const tandem::robot_state_t& msg, std::optional<int64_t> received);
+  // A state that disagrees with its robot's clock: true when it completes a new clock.
+  bool clock_candidate(size_t robot, const tandem::robot_state_t& msg,
+                       std::optional<int64_t> received);
+  void refuse(const std::string& kind, int8_t state, const std::string& message, int64_t goal_id);
+  void flush_refusals();
+  int64_t limiter_time() const;
   std::string check_fields(const tandem::robot_state_t& msg, size_t& robot, Measured& m) const;
   // Empty when every robot has a state within state_timeout of now_; else who has not.
   std::string missing_states() const;
@@ -160,7 +263,8 @@ class Replanner {
                       std::vector<Eigen::VectorXd>& qd0) const;
   // The first knot of the plan in force at or after plan time t.
   double knot_after(double t) const;
-  void build_map();
+  void start_map_build();
+  void take_map(MapBuild build);
   void replan_for_map();
   void check_reached();
   void brake();
@@ -181,6 +285,14 @@ class Replanner {
   OcpSolver solver_;
   OcpSolver map_solver_;  ///< map replans, so that solver_ keeps the plan in force if one fails
   std::vector<Measured> states_;
+  std::vector<RobotClock> clocks_;
+  Clock clock_;
+  const std::atomic<bool>* stop_ = nullptr;  ///< set_stop: no second attempt once set
+  bool map_worker_ = false;
+  std::future<MapBuild> map_build_;            ///< valid while a map builds on the worker
+  std::map<std::string, RateLimit> refusals_;  ///< by kind: a fixed set
+  bool waiting_said_ = false;                  ///< that the goal waits for states, and when
+  int64_t last_waiting_ = 0;
   int64_t now_ = 0;  ///< us: the newest state's utime
   int8_t state_ = tandem::planner_status_t::IDLE;
   int64_t goal_id_ = 0, plan_id_ = 0;
