@@ -18,4 +18,4 @@ ocp:
 maps:                      # octomap_t on TANDEM_OCTOMAP (lcm.channels.octomap)
   floor: 0.0               # m: voxels whose top is at or below it are the floor
   self_filter: 0.05        # m: voxels this near the robots (at their newest states) are theirs
-  max_voxels: 4000000      # larger maps are refused (the map in force stays)
+  max_voxels: 1048576      # larger maps are refused (the map in force stays)

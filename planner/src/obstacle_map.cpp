@@ -277,9 +277,13 @@ ObstacleMap::ObstacleMap(std::unique_ptr<octomap::OcTree> tree, const ObstacleMa
   if (!(options_.self_filter >= 0.0) || !std::isfinite(options_.floor))
     throw Error(source_ + ": the obstacle options' floor must be finite, self_filter >= 0");
   const double floor = options_.floor + 1e-9 * resolution_;
+  auto stopped = [&] {
+    if (options_.stop && options_.stop->load()) throw Error(source_ + ": the build was stopped");
+  };
   // Count first: a pruned node of 2^k voxels a side expands to 8^k of them.
   std::size_t count = 0;
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    stopped();
     if (!tree_->isNodeOccupied(*it) || it.getZ() + 0.5 * it.getSize() <= floor) continue;
     const std::size_t side = std::size_t{1} << (kTreeDepth - static_cast<int>(it.getDepth()));
     count += side * side * side;
@@ -304,6 +308,7 @@ ObstacleMap::ObstacleMap(std::unique_ptr<octomap::OcTree> tree, const ObstacleMa
     const int y0 = static_cast<int>(std::lround((it.getY() - half) / resolution_));
     const int z0 = static_cast<int>(std::lround((it.getZ() - half) / resolution_));
     for (int z = z0; z < z0 + side; ++z) {
+      stopped();
       if ((z + 1) * resolution_ <= floor) continue;
       for (int y = y0; y < y0 + side; ++y)
         for (int x = x0; x < x0 + side; ++x) {

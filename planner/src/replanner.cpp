@@ -1,5 +1,8 @@
 #include "tandem/planner/replanner.hpp"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +27,8 @@ using messaging::quote;
 constexpr double kLatency = 0.01;
 // us: utimes beyond are refused (sums of times cannot overflow; a double holds them exactly).
 constexpr int64_t kMaxUtime = int64_t{1} << 53;
+// s: receipt times of one clock's states scatter this much on a loaded machine.
+constexpr double kClockJitter = 0.05;
 // A status message longer than this is cut (every field it quotes is bounded already).
 constexpr std::size_t kMaxStatusBytes = 4096;
 
@@ -201,13 +206,14 @@ std::string Replanner::check_time(size_t robot, const tandem::robot_state_t& msg
 bool Replanner::clock_candidate(size_t robot, const tandem::robot_state_t& msg,
                                 std::optional<int64_t> received) {
   RobotClock& c = clocks_[robot];
-  const int64_t tolerance = micros(settings_.future_tolerance);
   const int64_t offset = received ? msg.utime - *received : 0;
-  // Consistent: later than the one before (a clock that stands still is none), on the same clock
-  // (with receipts: the same offset; without: within future_tolerance of it).
-  const bool consistent = c.candidates > 0 && msg.utime > c.candidate_utime &&
-                          (received ? std::abs(offset - c.candidate_offset) <= tolerance
-                                    : msg.utime - c.candidate_utime <= tolerance);
+  // Consistent: later than the one before (a clock that stands still is none), on one clock:
+  // with receipts, offsets within kClockJitter of the first one's (a backlog whose delay keeps
+  // growing is none); without, each within future_tolerance of the one before.
+  const bool consistent =
+      c.candidates > 0 && msg.utime > c.candidate_utime &&
+      (received ? std::abs(offset - c.candidate_offset) <= micros(kClockJitter)
+                : msg.utime - c.candidate_utime <= micros(settings_.future_tolerance));
   if (!consistent) {
     c.candidates = 0;
     c.candidate_offset = offset;
@@ -278,19 +284,25 @@ void Replanner::on_state(const tandem::robot_state_t& msg, std::optional<int64_t
            goal_id_);
     return;
   }
-  // A new clock (the robot restarted, or its clock was set): the states before it are of
-  // another time, and so is the plan in force.
-  const double jump = 1e-6 * static_cast<double>(msg.utime - states_[robot].utime);
+  // A new clock. Behind the last state: the robot restarted, its states before are of another
+  // time, and so is the plan in force. Ahead, or later by the planner's clock: the same clock
+  // (a simulator that fell behind real time, a slower network, a clock set forward); the plan in
+  // force stays, as its times do.
+  const int64_t last = states_[robot].utime;
+  const double jump = 1e-6 * static_cast<double>(msg.utime - last);
+  const bool back = msg.utime < last;
   states_[robot].valid = false;
   accept_state(robot, std::move(m), received);
   now_ = 0;
   for (const Measured& s : states_)
     if (s.valid) now_ = std::max(now_, s.utime);
   last_cycle_ = std::min(last_cycle_, now_);
-  const std::string what = "robot '" + robots_[robot]->name + "': its clock jumped by " +
-                           str(jump) + " s (a restart?), taken after " +
-                           std::to_string(settings_.clock_jump_states) + " consistent states";
-  if (state_ == Status::EXECUTING) {
+  const std::string what =
+      "robot '" + robots_[robot]->name + "': " +
+      (back ? "its clock jumped back by " + str(-jump) + " s (a restart?)"
+            : "its clock taken again (" + str(jump) + " s after its last state)") +
+      ", after " + std::to_string(settings_.clock_jump_states) + " consistent states";
+  if (back && state_ == Status::EXECUTING) {
     state_ = Status::FAILED;
     map_attempts_ = 0;
     status(state_, what + "; goal " + std::to_string(goal_id_) + " abandoned: plan " +
@@ -734,7 +746,9 @@ void Replanner::start_map_build() {
   for (size_t r = 0; r < robots_.size(); ++r)
     robots_now.robots.push_back({robots_[r], states_[r].q, {}});
   robots_now.grasps = goal_.grasps;
-  auto build = [msg = std::move(*pending_map_), options = settings_.maps,
+  ObstacleMapOptions options = settings_.maps;
+  options.stop = stop_;
+  auto build = [msg = std::move(*pending_map_), options,
                 filter = self_filter(robots_now, settings_.maps.self_filter)] {
     MapBuild b;
     const auto start = std::chrono::steady_clock::now();
@@ -748,7 +762,11 @@ void Replanner::start_map_build() {
   };
   pending_map_.reset();
   if (map_worker_)
-    map_build_ = std::async(std::launch::async, std::move(build));
+    map_build_ = std::async(std::launch::async, [build = std::move(build)] {
+      // Behind the planning thread: on a loaded machine the build took the re-solves' CPU.
+      ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), 19);
+      return build();
+    });
   else
     take_map(build());
 }

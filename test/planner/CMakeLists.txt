@@ -106,3 +106,21 @@ add_test(NAME planner.logplayer_flood
 set_tests_properties(planner.logplayer_flood PROPERTIES
   ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
   TIMEOUT 300)
+
+# Signals: SIGHUP, SIGUSR1, SIGUSR2, SIGPIPE leave the daemon running; SIGTERM mid-solve stops it
+# at Ipopt's next iteration.
+add_test(NAME planner.processes_signals
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_daemon_signals.py $<TARGET_FILE:tandem-planner>
+    $<TARGET_FILE:tandem-sim>)
+set_tests_properties(planner.processes_signals PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
+  TIMEOUT 300)
+
+# Signed goals: a daemon with a key takes what tools/tandem-goal --key signs, nothing else.
+add_test(NAME planner.processes_signed_goals
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_daemon_auth.py $<TARGET_FILE:tandem-planner>)
+set_tests_properties(planner.processes_signed_goals PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
+  TIMEOUT 300)

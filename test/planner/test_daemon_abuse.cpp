@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <limits>
 #include <mutex>
@@ -23,6 +24,7 @@
 #include "tandem/messaging/checked_subscriber.hpp"
 #include "tandem/planner/daemon.hpp"
 #include "tandem/planner/plan_message.hpp"
+#include "tandem/planner/verification.hpp"
 #include "test_problems.hpp"
 
 namespace tandem::planner {
@@ -352,8 +354,9 @@ TEST(DaemonAbuse, ARobotSilentByThePlannersClockIsStale) {
 }
 
 // A robot whose clock jumps back (a restart) or ahead and stays there: its states are refused
-// until clock_jump_states consistent ones in a row make its new clock; the goal it was executing
-// fails (its plan is of the old clock), and the next goal is planned from the new clock.
+// until clock_jump_states consistent ones in a row make its clock again. Back, the goal it was
+// executing fails (its plan is of the old clock); ahead (the same clock, later: a simulator that
+// fell behind, a clock set forward), it goes on. The next goal is planned from the new clock.
 TEST(DaemonAbuse, ARobotsNewClockIsTakenAfterConsistentStates) {
   for (const bool with_clock : {true, false})
     for (const int64_t jump : {-4'000'000LL, 3'600'000'000LL}) {
@@ -369,20 +372,38 @@ TEST(DaemonAbuse, ARobotsNewClockIsTakenAfterConsistentStates) {
       t = bus.states(t + jump, 9);
       EXPECT_EQ(bus.plans.size(), plans);
       EXPECT_TRUE(bus.said("9 of 10 consistent states", before)) << bus.all(before);
-      EXPECT_FALSE(bus.said("its clock jumped", before));
+      EXPECT_FALSE(bus.said("its clock", before));
       t = bus.states(t, 1);
-      EXPECT_TRUE(bus.said("its clock jumped by", before)) << bus.all(before);
+      EXPECT_TRUE(bus.said(
+          jump < 0 ? "its clock jumped back by 3.9" : "its clock taken again (3600", before))
+          << bus.all(before);
       bool failed = false;
       for (size_t i = before; i < bus.statuses.size(); ++i)
         failed |= bus.statuses[i].state == Status::FAILED && bus.statuses[i].goal_id == 1 &&
                   bus.statuses[i].message.find("abandoned") != std::string::npos;
-      EXPECT_TRUE(failed) << bus.all(before);
+      EXPECT_EQ(failed, jump < 0) << bus.all(before);
       t = bus.states(t, 5);
+      const size_t before_goal = bus.plans.size();
       bus.send(PlannerChannels{}.goal, reach_goal(bus.robot, 2));
-      ASSERT_EQ(bus.plans.size(), plans + 1) << bus.all(before);
+      ASSERT_EQ(bus.plans.size(), before_goal + 1) << bus.all(before);
       EXPECT_GE(bus.plans.back().state_utime, 5'000'000 + jump);
       bus.expect_plans_from_genuine_states();
     }
+}
+
+// States that arrive late by more than state_timeout (a backlog) and keep getting later are
+// refused and the robot is stale meanwhile, with no new clock: their offsets disagree.
+TEST(DaemonAbuse, ABacklogOfLateStatesIsStaleNotANewClock) {
+  Bus bus;
+  int64_t t = bus.states(1'000'000, 10);
+  const size_t before = bus.statuses.size();
+  // 40 states sent 5 ms apart, arriving 10 ms apart from 0.6 s late on.
+  bus.clock += 600'000;
+  for (int i = 0; i < 40; ++i, t += 5000, bus.clock += 10'000 + 5000) bus.state(t);
+  bus.send(PlannerChannels{}.goal, reach_goal(bus.robot, 1));
+  EXPECT_TRUE(bus.plans.empty());
+  EXPECT_TRUE(bus.said("before it arrived", before)) << bus.all(before);
+  EXPECT_FALSE(bus.said("its clock", before)) << bus.all(before);
 }
 
 // ---- bounded work ----
@@ -531,18 +552,11 @@ TEST(DaemonAbuse, AFloodIsNotAFloodOut) {
   EXPECT_GT(plans, 0);
 }
 
-// octomap_t whose binary tree is one occupied leaf `depth` levels below the root: 8^(16 - depth)
-// voxels of 5 cm from 76 bytes (a map bomb at depth 8: 16.7 M voxels), a cube above the floor
-// 1.6 km from the robots (the root's child 4: x and y below the origin, z above; then child 0).
-tandem::octomap_t bomb(int depth, int64_t utime) {
-  // writeBinary: per inner node two bytes of two bits per child, the low bit first (11 inner,
-  // 10 occupied leaf).
-  std::string data(std::string("\x00\x03", 2));
-  for (int d = 1; d < depth - 1; ++d) data += std::string("\x03\x00", 2);
-  data += std::string("\x02\x00", 2);
-  const std::string header = "# Octomap OcTree binary file\nid OcTree\nsize " +
-                             std::to_string(depth + 1) + "\nres 0.05\ndata\n";
-  const std::string bytes = header + data;
+// octomap_t of writeBinary tree data (per inner node two bytes of two bits per child, the low
+// bit first: 11 inner, 10 occupied leaf) of `nodes` nodes, at 5 cm.
+tandem::octomap_t binary_map(const std::string& data, std::size_t nodes, int64_t utime) {
+  const std::string bytes = "# Octomap OcTree binary file\nid OcTree\nsize " +
+                            std::to_string(nodes) + "\nres 0.05\ndata\n" + data;
   tandem::octomap_t m{};
   m.utime = utime;
   m.frame = "world";
@@ -554,9 +568,40 @@ tandem::octomap_t bomb(int depth, int64_t utime) {
   return m;
 }
 
+// One occupied leaf `depth` levels below the root: 8^(16 - depth) voxels from 76 bytes (a map
+// bomb at depth 8: 16.7 M voxels), a cube above the floor 1.6 km from the robots (the root's
+// child 4: x and y below the origin, z above; then child 0).
+tandem::octomap_t bomb(int depth, int64_t utime) {
+  std::string data("\x00\x03", 2);
+  for (int d = 1; d < depth - 1; ++d) data += std::string("\x03\x00", 2);
+  data += std::string("\x02\x00", 2);
+  return binary_map(data, static_cast<std::size_t>(depth) + 1, utime);
+}
+
+// octomap_t of single voxels in a checkerboard (no two share a face: none merge, the slowest map
+// to build per voxel) filling a cube of 2^m voxels a side, far from the robots: 8^m / 2 voxels.
+tandem::octomap_t specks(int m, int64_t utime) {
+  std::string data("\x00\x03", 2);  // the root: child 4
+  std::size_t nodes = 1;
+  for (int d = 1; d < 16 - m; ++d, ++nodes) data += std::string("\x03\x00", 2);
+  // Below, every child an inner node; at depth 15 the four even children occupied leaves.
+  std::function<void(int)> full = [&](int d) {
+    ++nodes;
+    if (d == 15) {
+      data += std::string("\x82\x28", 2);
+      nodes += 4;
+      return;
+    }
+    data += std::string("\xff\xff", 2);
+    for (int i = 0; i < 8; ++i) full(d + 1);
+  };
+  full(16 - m);
+  return binary_map(data, nodes, utime);
+}
+
 // The 76-byte map of 16.7 M voxels is refused by the voxel limit before it is expanded; a map
-// within it that takes long to build is built on the worker while the loop keeps re-solving the
-// plan in force (run()).
+// within it that is slow to build (2^20 single voxels) is built on the worker while the loop keeps
+// re-solving the plan in force (run()).
 TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
   {
     Bus bus;
@@ -570,12 +615,14 @@ TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
     std::printf("the 16.7M-voxel map refused in %.1f ms, RSS +%ld kB\n",
                 1e3 * std::chrono::duration<double>(Clock::now() - start).count(),
                 resident_kb() - rss);
-    EXPECT_TRUE(bus.said("more than 4000000 occupied voxels")) << bus.all();
+    EXPECT_TRUE(bus.said("more than 1048576 occupied voxels")) << bus.all();
     EXPECT_EQ(bus.daemon->replanner().maps(), 0);
   }
   const description::RobotDescription robot = test::robot("robot_a");
   lcm::LCM lcm("memq://");
-  PlannerDaemon daemon(lcm, {&robot}, ReplannerSettings{});
+  ReplannerSettings settings;
+  settings.ocp.intervals = 20;  // five waypoints in a datagram
+  PlannerDaemon daemon(lcm, {&robot}, settings);
   std::mutex mutex;
   std::vector<Status> statuses;
   messaging::CheckedSubscriber<Status> status_sub(
@@ -602,37 +649,74 @@ TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
   auto utime_now = [&] {
     return start + std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count();
   };
-  // A goal of two waypoints: its plan runs for seconds.
+  // The robot follows the newest plan (at its knots' interpolation), so that re-solves succeed.
+  OcpSolution plan;
+  int64_t plan_start = 0;
+  int plans = 0;
+  messaging::CheckedSubscriber<tandem::trajectory_t> plan_sub(
+      lcm, PlannerChannels{}.trajectory,
+      [&](const tandem::trajectory_t& m, const std::string&) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ASSERT_EQ(plan_from_message(m.robots[0], *robot.model, plan), "");
+        plan_start = m.start_utime;
+        ++plans;
+      },
+      [](const std::string&, const std::string&) {});
+  auto state_at = [&](int64_t u) {
+    tandem::robot_state_t s = test::home_state(robot, u);
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (plan_start == 0 || u < plan_start) return s;
+    Eigen::VectorXd q, qd, qdd;
+    interpolate(plan, 0, std::min(1e-6 * static_cast<double>(u - plan_start), plan.t_opt), q, qd,
+                qdd);
+    for (int j = 0; j < robot.model->nv(); ++j) {
+      s.q[static_cast<size_t>(j)] = q[j];
+      s.qd[static_cast<size_t>(j)] = qd[j];
+    }
+    return s;
+  };
+  // A goal of five waypoints: its plan runs for seconds.
   bool goal_sent = false, map_sent = false;
-  int resolves_at_map = -1;
+  int plans_at_map = -1, plans_at_build = -1;
   const long rss_before = resident_kb();
   long rss_peak = rss_before;
-  // A slow map: 2.1 M voxels (depth 9), far from the robot.
+  // A slow map: 2^20 single voxels (the limit), far from the robot.
   while (Clock::now() - t0 < std::chrono::seconds(30)) {
     const int64_t u = utime_now();
-    send(PlannerChannels{}.state, test::home_state(robot, u));
+    send(PlannerChannels{}.state, state_at(u));
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     if (elapsed > 0.1 && !goal_sent) {
-      send(PlannerChannels{}.goal, reach_goal(robot, 1, 2));
+      send(PlannerChannels{}.goal, reach_goal(robot, 1, 5));
       goal_sent = true;
     }
-    if (!map_sent && daemon.replanner().replans() >= 2) {
-      resolves_at_map = daemon.replanner().replans();
-      send(PlannerChannels{}.octomap, bomb(9, u));
+    auto published = [&] {
+      const std::lock_guard<std::mutex> lock(mutex);
+      return plans;
+    };
+    if (!map_sent && published() >= 3) {
+      plans_at_map = published();
+      send(PlannerChannels{}.octomap, specks(7, u));
       map_sent = true;
     }
     rss_peak = std::max(rss_peak, resident_kb());
-    if (map_sent && (said("map: ") || said("map refused"))) break;
+    if (map_sent && (said("map: ") || said("map refused"))) {
+      plans_at_build = published();
+      break;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const int resolves_at_build = daemon.replanner().replans();
   stop = true;
   loop.join();
-  std::printf("a 2.1M-voxel map built beside %d re-solves; RSS peak +%ld kB\n",
-              resolves_at_build - resolves_at_map, rss_peak - rss_before);
-  ASSERT_TRUE(map_sent);
+  std::printf("a map of 2^20 single voxels built beside %d re-solved plans; RSS peak +%ld kB\n",
+              plans_at_build - plans_at_map, rss_peak - rss_before);
+  for (const auto& s : statuses)
+    if (s.message.rfind("map:", 0) == 0) std::printf("  %s\n", s.message.c_str());
+  std::string all;
+  for (const auto& st : statuses)
+    if (!st.message.empty()) all += st.message + "\n";
+  ASSERT_TRUE(map_sent) << all.substr(0, 5000);
   EXPECT_TRUE(said("map: ")) << "map not built";
-  EXPECT_GT(resolves_at_build, resolves_at_map);
+  EXPECT_GT(plans_at_build, plans_at_map);
 }
 
 // ---- stopping ----

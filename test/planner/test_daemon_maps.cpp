@@ -147,7 +147,7 @@ TEST(DaemonMaps, ThePlannerYamlSetsTheChannelAndTheMapOptions) {
       load_planner_config(std::string(TANDEM_SOURCE_DIR) + "/config/planner/cooperative.yaml");
   EXPECT_EQ(shipped.channels.octomap, "TANDEM_OCTOMAP");
   EXPECT_EQ(shipped.replan.maps.self_filter, 0.05);
-  EXPECT_EQ(shipped.replan.maps.max_voxels, 4'000'000u);
+  EXPECT_EQ(shipped.replan.maps.max_voxels, 1u << 20);
   EXPECT_EQ(shipped.replan.obstacle_tolerance, 0.002);
   const std::string file = ::testing::TempDir() + "planner_maps.yaml";
   auto write = [&](const std::string& text) {

@@ -24,6 +24,7 @@
 // sphere-box distance. Finding the boxes near a sphere (screening) goes through buckets of
 // about 0.2 m, local too.
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -77,6 +78,9 @@ struct ObstacleMapOptions {
   std::size_t max_voxels = 20'000'000;
   /// Largest number of buckets (of about 0.2 m) the occupied voxels' bounding box may span.
   std::size_t max_buckets = 1u << 26;
+  /// Once set, a build throws tandem::Error ("stopped") at its next leaf (a stopping daemon
+  /// builds maps on a worker thread); null: never.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// The signed distance from a point to an obstacle, with its derivatives with respect to the

@@ -112,10 +112,11 @@ struct ReplannerSettings {
   int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
   /// How map messages become obstacles (floor, self filter, size limits); the self filter is
   /// made from the robots' newest states and the grasps of the goal when a map arrives. At most
-  /// 4 M voxels (a build of about a second, 50 MB; a 76-byte message can ask for 16.7 M).
+  /// 2^20 voxels: a 76-byte message asks for 16.7 M, and 2^20 single voxels that merge into no
+  /// box take 180 MB and about a second to build (test_daemon_abuse.cpp).
   ObstacleMapOptions maps = [] {
     ObstacleMapOptions o;
-    o.max_voxels = 4'000'000;
+    o.max_voxels = 1u << 20;
     return o;
   }();
   /// m: a plan is published only if its verified obstacle clearance is at least
