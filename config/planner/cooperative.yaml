@@ -19,3 +19,11 @@ maps:                      # octomap_t on TANDEM_OCTOMAP (lcm.channels.octomap)
   floor: 0.0               # m: voxels whose top is at or below it are the floor
   self_filter: 0.05        # m: voxels this near the robots (at their newest states) are theirs
   max_voxels: 1048576      # larger maps are refused (the map in force stays)
+limits:                    # what one message may ask, checked before any work (the defaults)
+  max_message_bytes: 4194304
+  max_string_bytes: 256    # ids, names, frames
+  max_waypoints: 32        # per robot of a goal
+  max_poses: 8             # per waypoint
+  max_grasps: 4
+  max_holders: 8           # per grasp
+# auth: {key_file: planner.key, window: 30}  # goals only signed with the key (tandem-goal --key)

@@ -52,8 +52,9 @@ int main(int argc, char** argv) {
     std::vector<const tandem::description::RobotDescription*> robots;
     for (const auto& r : config.robots) robots.push_back(r.get());
     tandem::planner::PlannerDaemon daemon(lcm, robots, config.replan, config.channels, config.auth);
-    std::printf("tandem-planner: %zu robots, LCM %s, states on %s, goals on %s\n", robots.size(),
-                url.c_str(), config.channels.state.c_str(), config.channels.goal.c_str());
+    std::printf("tandem-planner: %zu robots, LCM %s, states on %s, goals on %s%s\n", robots.size(),
+                url.c_str(), config.channels.state.c_str(), config.channels.goal.c_str(),
+                config.auth.key.empty() ? "" : " (signed only)");
     std::fflush(stdout);
     daemon.run(stop);
     std::printf("tandem-planner: stopped; %lld plans, %d re-solves, %lld heartbeats\n",

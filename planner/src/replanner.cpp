@@ -124,12 +124,6 @@ void Replanner::set_stop(const std::atomic<bool>* stop) {
   map_solver_.set_stop(stop);
 }
 
-std::string Replanner::state_error(const tandem::robot_state_t& msg) const {
-  size_t robot = 0;
-  Measured m;
-  return check_fields(msg, robot, m);
-}
-
 std::string Replanner::check_fields(const tandem::robot_state_t& msg, size_t& robot,
                                     Measured& m) const {
   robot = robots_.size();
@@ -177,7 +171,7 @@ std::string Replanner::check_time(size_t robot, const tandem::robot_state_t& msg
                                   std::optional<int64_t> received, bool& disagrees) const {
   disagrees = false;
   const Measured& last = states_[robot];
-  if (!last.valid) return "";
+  if (!last.valid || (received && !clocks_[robot].known)) return "";
   const std::string who = "state of robot '" + msg.robot_id + "': ";
   const std::string at = "utime " + std::to_string(msg.utime);
   disagrees = true;
@@ -229,10 +223,11 @@ void Replanner::accept_state(size_t robot, Measured m, std::optional<int64_t> re
     // most 1 ms a second, so a clock slower than the planner's stays known.
     const int64_t offset = m.utime - *received;
     c.offset =
-        states_[robot].valid
+        states_[robot].valid && c.known
             ? std::max(offset, c.offset - std::max<int64_t>(*received - c.offset_at, 0) / 1000)
             : offset;
     c.offset_at = *received;
+    c.known = true;
     m.received = *received;
   }
   c.refused.clear();
@@ -297,6 +292,7 @@ void Replanner::on_state(const tandem::robot_state_t& msg, std::optional<int64_t
   for (const Measured& s : states_)
     if (s.valid) now_ = std::max(now_, s.utime);
   last_cycle_ = std::min(last_cycle_, now_);
+  last_status_ = std::min(last_status_, now_);
   const std::string what =
       "robot '" + robots_[robot]->name + "': " +
       (back ? "its clock jumped back by " + str(-jump) + " s (a restart?)"
@@ -451,7 +447,11 @@ void Replanner::on_error(const std::string& what) {
 
 // ---- refusal statuses, rate-limited per kind ----
 int64_t Replanner::limiter_time() const {
-  return clock_ ? clock_() : now_;
+  // Without a clock, wall time: the robots' clock stands still while every state is refused.
+  return clock_ ? clock_()
+                : std::chrono::duration_cast<std::chrono::microseconds>(
+                      std::chrono::steady_clock::now().time_since_epoch())
+                      .count();
 }
 
 void Replanner::refuse(const std::string& kind, int8_t state, const std::string& message,
@@ -521,8 +521,7 @@ void Replanner::update() {
   const std::string missing = missing_states();
   if (pending_map_ && !map_build_.valid() && missing.empty()) start_map_build();
   if (pending_) {
-    // Waiting is said at once, then every status_period (of the planner's clock, if it has one:
-    // while every state is refused, the robots' clock stands still).
+    // Waiting is said at once, then every status_period of the planner's time (limiter_time).
     if (missing.empty()) {
       solve_new_goal();
     } else if (!waiting_said_ ||
@@ -644,12 +643,6 @@ void Replanner::resolve() {
   for (Eigen::Index p = 0; p < plan_.phase_durations.size() && phase_end <= start; ++p)
     phase_end += plan_.phase_durations[p];
   if (phase_end - start < settings_.min_horizon) return;  // the plan runs out instead
-  const std::string missing = missing_states();
-  if (!missing.empty()) {
-    refuse("re-solve", state_,
-           "no re-solve: " + missing + "; plan " + std::to_string(plan_id_) + " stays", goal_id_);
-    return;
-  }
   std::vector<Eigen::VectorXd> q0, qd0;
   predict_starts(now, start, q0, qd0);
   const OcpSolution s = solver_.resolve(q0, qd0, start, budget);
@@ -809,13 +802,9 @@ void Replanner::replan_for_map() {
       std::clamp(settings_.map_replan_budget * last * std::ldexp(1.0, map_attempts_ - 1),
                  settings_.period, settings_.cold_time_limit);
   const double start = knot_after(now + budget);
-  const std::string missing = missing_states();
-  if (start > plan_.t_opt - settings_.min_horizon || !missing.empty()) {
+  if (start > plan_.t_opt - settings_.min_horizon) {
     map_attempts_ = 0;
-    report(
-        who +
-        (missing.empty() ? "the plan ends within " + str(settings_.min_horizon) + " s" : missing) +
-        stays);
+    report(who + "the plan ends within " + str(settings_.min_horizon) + " s" + stays);
     return;
   }
   OcpProblem problem = plan_problem_;

@@ -7,17 +7,16 @@ Usage: check_daemon_auth.py TANDEM_PLANNER (generated types on PYTHONPATH)
 """
 import os
 import secrets
-import select
 import signal
 import subprocess
 import sys
 import tempfile
-import time
 
 import lcm
 import yaml
 
 import tandem as msgs
+from process_checks import Bus, Checks
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 planner_bin = sys.argv[1]
@@ -37,27 +36,10 @@ with open(os.path.join(tmp, "planner.yaml"), "w", encoding="utf-8") as f:
     yaml.safe_dump({"robots": [os.path.join(ROOT, "config", "robots", "robot_a.yaml")],
                     "auth": {"key_file": "planner.key"}}, f)
 
-statuses, heartbeats = [], []
-bus = lcm.LCM(url)
-bus.subscribe("TANDEM_PLANNER_STATUS",
-              lambda c, raw: statuses.append(msgs.planner_status_t.decode(raw)))
-bus.subscribe("TANDEM_HEARTBEAT", lambda c, raw: heartbeats.append(raw))
-
-
-def spin(seconds, done=lambda: False):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end and not done():
-        if select.select([bus.fileno()], [], [], 0.02)[0]:
-            bus.handle()
-
-
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAILED: ") + what)
-    failures += 0 if ok else 1
+bus = Bus(url, {"TANDEM_PLANNER_STATUS": msgs.planner_status_t.decode, "TANDEM_HEARTBEAT": None})
+statuses, heartbeats = bus["TANDEM_PLANNER_STATUS"], bus["TANDEM_HEARTBEAT"]
+spin = bus.spin
+check = Checks()
 
 
 def goal(goal_id, *args):
@@ -95,14 +77,13 @@ record = os.path.join(tmp, "signed.lcm")
 check(goal(14, "--key", key, "--url", f"file://{record}?mode=w").returncode == 0,
       "goal 14 signed into a log")
 [event] = list(lcm.EventLog(record))
-bus.publish(event.channel, event.data)
+bus.lcm.publish(event.channel, event.data)
 spin(5, lambda: said("waiting", 14))
 check(said("waiting", 14), "goal 14 taken")
-bus.publish(event.channel, event.data)
+bus.lcm.publish(event.channel, event.data)
 spin(5, lambda: said("a replay?", 14))
 check(said("a replay?", 14), "goal 14 sent again is refused as a replay")
 
 daemon.send_signal(signal.SIGTERM)
 check(daemon.wait(10) == 0, "tandem-planner stops cleanly on SIGTERM")
-print(f"{failures} failed")
-sys.exit(1 if failures else 0)
+check.finish()

@@ -12,43 +12,27 @@ types on PYTHONPATH)
 """
 import json
 import os
-import select
 import signal
 import subprocess
 import sys
-import time
 
 import lcm
 
 import tandem as msgs
+from process_checks import Bus, Checks
 
 planner_bin, config, log_file = sys.argv[1:4]
 flood = float(sys.argv[5]) if len(sys.argv) == 6 and sys.argv[4] == "--flood" else None
 url = os.environ["TANDEM_LCM_URL"]
 listing = json.load(open(log_file[:-len(".lcm")] + ".json"))
 
-statuses, plans, heartbeats = [], [], []
-bus = lcm.LCM(url)
-bus.subscribe("TANDEM_PLANNER_STATUS",
-              lambda c, raw: statuses.append(msgs.planner_status_t.decode(raw)))
-bus.subscribe("TANDEM_TRAJECTORY", lambda c, raw: plans.append(msgs.trajectory_t.decode(raw)))
-bus.subscribe("TANDEM_HEARTBEAT", lambda c, raw: heartbeats.append(msgs.heartbeat_t.decode(raw)))
-
-
-def spin(seconds, done=lambda: False):
-    end = time.time() + seconds
-    while time.time() < end and not done():
-        if select.select([bus.fileno()], [], [], 0.02)[0]:
-            bus.handle()
-
-
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAILED: ") + what)
-    failures += 0 if ok else 1
+bus = Bus(url, {"TANDEM_PLANNER_STATUS": msgs.planner_status_t.decode,
+                "TANDEM_TRAJECTORY": msgs.trajectory_t.decode,
+                "TANDEM_HEARTBEAT": msgs.heartbeat_t.decode})
+statuses, plans, heartbeats = (bus[c] for c in ("TANDEM_PLANNER_STATUS", "TANDEM_TRAJECTORY",
+                                                "TANDEM_HEARTBEAT"))
+spin = bus.spin
+check = Checks()
 
 
 daemon = subprocess.Popen([planner_bin, config])
@@ -74,8 +58,7 @@ check(daemon.wait(10) == 0, "tandem-planner stops cleanly on SIGTERM")
 texts = [s.message.lower() for s in statuses]
 check(bool(statuses), f"{len(statuses)} status messages")
 if flood:
-    print(f"{failures} failed")
-    sys.exit(1 if failures else 0)
+    check.finish()
 for event in listing["events"]:
     for word in event.get("status_names", []):
         check(any(word.lower() in t for t in texts),
@@ -93,5 +76,4 @@ ids = [p.plan_id for p in plans]
 check(ids == sorted(set(ids)), "plan ids increase")
 check(all(p.state_utime in state_utimes for p in plans), "plans start from states of the log")
 check(all(p.start_utime >= p.state_utime for p in plans), "plans start after their state")
-print(f"{failures} failed")
-sys.exit(1 if failures else 0)
+check.finish()

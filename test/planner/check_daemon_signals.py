@@ -7,17 +7,16 @@ solve's time.
 Usage: check_daemon_signals.py TANDEM_PLANNER TANDEM_SIM (generated types on PYTHONPATH)
 """
 import os
-import select
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 
-import lcm
 import yaml
 
 import tandem as msgs
+from process_checks import Bus, Checks
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 planner_bin, sim_bin = sys.argv[1:3]
@@ -36,29 +35,12 @@ scenario["robots"][0]["waypoints"] *= 2
 with open(os.path.join(tmp, "six.yaml"), "w", encoding="utf-8") as f:
     yaml.safe_dump(scenario, f)
 
-statuses, plans, heartbeats, states = [], [], [], []
-bus = lcm.LCM(url)
-bus.subscribe("TANDEM_PLANNER_STATUS",
-              lambda c, raw: statuses.append(msgs.planner_status_t.decode(raw)))
-bus.subscribe("TANDEM_TRAJECTORY", lambda c, raw: plans.append(raw))
-bus.subscribe("TANDEM_HEARTBEAT", lambda c, raw: heartbeats.append(time.monotonic()))
-bus.subscribe("TANDEM_ROBOT_STATE", lambda c, raw: states.append(raw))
-
-
-def spin(seconds, done=lambda: False):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end and not done():
-        if select.select([bus.fileno()], [], [], 0.02)[0]:
-            bus.handle()
-
-
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAILED: ") + what)
-    failures += 0 if ok else 1
+bus = Bus(url, {"TANDEM_PLANNER_STATUS": msgs.planner_status_t.decode,
+                "TANDEM_TRAJECTORY": None, "TANDEM_HEARTBEAT": None, "TANDEM_ROBOT_STATE": None})
+statuses, plans, heartbeats, states = (bus[c] for c in (
+    "TANDEM_PLANNER_STATUS", "TANDEM_TRAJECTORY", "TANDEM_HEARTBEAT", "TANDEM_ROBOT_STATE"))
+spin = bus.spin
+check = Checks()
 
 
 log = open(os.path.join(tmp, "planner.stderr"), "w+", encoding="utf-8")
@@ -97,5 +79,4 @@ check(code == 0, f"it stops cleanly on SIGTERM mid-solve (exit {code})")
 check(took < 3.0, f"it stops at the solve's next iteration, not at its end ({took:.3f} s)")
 sim.send_signal(signal.SIGTERM)
 sim.wait(10)
-print(f"{failures} failed")
-sys.exit(1 if failures else 0)
+check.finish()

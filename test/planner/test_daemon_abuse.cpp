@@ -118,6 +118,64 @@ struct Bus {
   }
 };
 
+// A daemon in run() on memq://, its threads started at construction and stopped by finish()
+// (or the destructor); what it publishes, under a lock (its receiving thread delivers it). The
+// robots' clock is 5 s plus the wall time since the start.
+struct Running {
+  description::RobotDescription robot = test::robot("robot_a");
+  lcm::LCM lcm{"memq://"};
+  PlannerDaemon daemon;
+  std::mutex mutex;
+  std::vector<Status> statuses;
+  std::vector<tandem::trajectory_t> plans;
+  messaging::CheckedSubscriber<Status> status_sub{lcm, PlannerChannels{}.status,
+                                                  [this](const Status& m, const std::string&) {
+                                                    const std::lock_guard<std::mutex> lock(mutex);
+                                                    statuses.push_back(m);
+                                                  },
+                                                  [](const std::string&, const std::string&) {}};
+  messaging::CheckedSubscriber<tandem::trajectory_t> plan_sub{
+      lcm, PlannerChannels{}.trajectory,
+      [this](const tandem::trajectory_t& m, const std::string&) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        plans.push_back(m);
+      },
+      [](const std::string&, const std::string&) {}};
+  std::atomic<bool> stop{false};
+  const Clock::time_point t0 = Clock::now();
+  std::thread loop;
+
+  explicit Running(const ReplannerSettings& settings = {})
+      : daemon(lcm, {&robot}, settings), loop([this] { daemon.run(stop); }) {}
+  ~Running() { finish(); }
+  void finish() {
+    if (!loop.joinable()) return;
+    stop = true;
+    loop.join();
+    while (lcm.handleTimeout(0) > 0) {  // what it published last
+    }
+  }
+  void publish(const std::string& channel, const std::vector<std::uint8_t>& bytes) {
+    lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
+  }
+  template <typename T>
+  void send(const std::string& channel, const T& msg) {
+    publish(channel, messaging::encode_to_vector(msg));
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  int64_t utime_now() const { return 5'000'000 + std::llround(elapsed() * 1e6); }
+  size_t plan_count() {
+    const std::lock_guard<std::mutex> lock(mutex);
+    return plans.size();
+  }
+  bool said(const std::string& fragment) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& m : statuses)
+      if (m.message.find(fragment) != std::string::npos) return true;
+    return false;
+  }
+};
+
 // ---- oversized fields ----
 
 // Every string field of every input message oversized: 1 MiB (refused by the string limit,
@@ -238,57 +296,29 @@ TEST(DaemonAbuse, AForgedStateDoesNotLockOutGenuineOnes) {
 // The same over run(), the daemon's threads and the steady clock: states at 200 Hz from a thread,
 // forged ones (an hour ahead, INT64_MAX) among them, then a goal.
 TEST(DaemonAbuse, AForgedStateDoesNotLockOutGenuineOnesInRun) {
-  const description::RobotDescription robot = test::robot("robot_a");
-  lcm::LCM lcm("memq://");
-  PlannerDaemon daemon(lcm, {&robot}, ReplannerSettings{});
-  std::mutex mutex;
-  std::vector<tandem::trajectory_t> plans;
-  messaging::CheckedSubscriber<tandem::trajectory_t> plan_sub(
-      lcm, PlannerChannels{}.trajectory,
-      [&](const tandem::trajectory_t& m, const std::string&) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        plans.push_back(m);
-      },
-      [](const std::string&, const std::string&) {});
-  auto send = [&](const std::string& channel, const auto& msg) {
-    const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(msg);
-    lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
-  };
-  std::atomic<bool> stop{false};
-  std::thread loop([&] { daemon.run(stop); });
-  const int64_t start = 5'000'000;
-  const auto t0 = Clock::now();
-  auto utime_now = [&] {
-    return start + std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count();
-  };
+  Running r;
   std::set<int64_t> genuine;
   bool goal_sent = false;
-  while (Clock::now() - t0 < std::chrono::seconds(20)) {
-    const int64_t u = utime_now();
+  while (r.elapsed() < 20.0 && r.plan_count() == 0) {
+    const int64_t u = r.utime_now();
     genuine.insert(u);
-    send(PlannerChannels{}.state, test::home_state(robot, u));
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (elapsed > 0.2 && elapsed < 0.25) {
+    r.send(PlannerChannels{}.state, test::home_state(r.robot, u));
+    if (r.elapsed() > 0.2 && r.elapsed() < 0.25) {
       for (const int64_t forged : {u + 3'600'000'000, std::numeric_limits<int64_t>::max()}) {
-        tandem::robot_state_t f = test::home_state(robot, forged);
+        tandem::robot_state_t f = test::home_state(r.robot, forged);
         f.q[0] += 0.01;
-        send(PlannerChannels{}.state, f);
+        r.send(PlannerChannels{}.state, f);
       }
     }
-    if (elapsed > 0.4 && !goal_sent) {
-      send(PlannerChannels{}.goal, reach_goal(robot, 5));
+    if (r.elapsed() > 0.4 && !goal_sent) {
+      r.send(PlannerChannels{}.goal, reach_goal(r.robot, 5));
       goal_sent = true;
-    }
-    {
-      const std::lock_guard<std::mutex> lock(mutex);
-      if (!plans.empty()) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  stop = true;
-  loop.join();
-  ASSERT_FALSE(plans.empty());
-  for (const auto& p : plans) EXPECT_TRUE(genuine.count(p.state_utime)) << p.state_utime;
+  r.finish();
+  ASSERT_FALSE(r.plans.empty());
+  for (const auto& p : r.plans) EXPECT_TRUE(genuine.count(p.state_utime)) << p.state_utime;
 }
 
 // Every state of the robot refused (NaN, beyond a limit, over speed, a NaN or excessive effort,
@@ -434,122 +464,82 @@ TEST(DaemonAbuse, AGoalOfManyWaypointsIsRefusedAtOnce) {
   EXPECT_TRUE(slow.said("out of time: the setup")) << slow.all();
 }
 
-// A flood of 10k messages a second for 2 s into run(): garbage, states of unknown robots, NaN
-// states, goals for unknown robots, bad maps, with the robot's states at 200 Hz among them. The
-// refusals come out rate-limited with counts, memory stays flat, and a goal sent after the flood
-// is planned.
+// A flood of 10k messages a second for 2 s into run(): garbage, states of an unknown robot, NaN
+// states, goals for an unknown robot, garbage maps, with the robot's states at 200 Hz among
+// them. The refusals come out rate-limited with counts, the resident memory stays flat, and a
+// goal sent after the flood is planned.
 TEST(DaemonAbuse, AFloodIsNotAFloodOut) {
-  const description::RobotDescription robot = test::robot("robot_a");
-  lcm::LCM lcm("memq://");
-  PlannerDaemon daemon(lcm, {&robot}, ReplannerSettings{});
-  std::mutex mutex;
-  std::vector<Status> statuses;
-  int plans = 0;
-  messaging::CheckedSubscriber<Status> status_sub(
-      lcm, PlannerChannels{}.status,
-      [&](const Status& m, const std::string&) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        statuses.push_back(m);
-      },
-      [](const std::string&, const std::string&) {});
-  messaging::CheckedSubscriber<tandem::trajectory_t> plan_sub(
-      lcm, PlannerChannels{}.trajectory,
-      [&](const tandem::trajectory_t&, const std::string&) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        ++plans;
-      },
-      [](const std::string&, const std::string&) {});
-  auto publish = [&](const std::string& channel, const std::vector<std::uint8_t>& bytes) {
-    lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
-  };
-  std::atomic<bool> stop{false};
-  std::thread loop([&] { daemon.run(stop); });
-  const int64_t start = 5'000'000;
-  const auto t0 = Clock::now();
-  auto utime_now = [&] {
-    return start + std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count();
-  };
+  Running r;
   std::mt19937 rng(21);
   const std::vector<std::uint8_t> garbage = [&] {
     std::vector<std::uint8_t> g(64);
     for (auto& b : g) b = static_cast<std::uint8_t>(rng());
     return g;
   }();
-  tandem::robot_state_t stranger = test::home_state(robot, 0);
+  tandem::robot_state_t stranger = test::home_state(r.robot, 0);
   stranger.robot_id = "robot_z";
-  tandem::goal_t nobody = reach_goal(robot, 99);
+  tandem::goal_t nobody = reach_goal(r.robot, 99);
   nobody.robots[0].robot_id = "robot_z";
   const long rss_before = resident_kb();
   long rss_peak = rss_before;
   int sent = 0;
-  int64_t next_state = start;
-  while (Clock::now() - t0 < std::chrono::seconds(2)) {
+  int64_t next_state = r.utime_now();
+  while (r.elapsed() < 2.0) {
     const auto batch = Clock::now();
     for (int i = 0; i < 100; ++i, ++sent) {
-      const int64_t u = utime_now();
+      const int64_t u = r.utime_now();
       switch (sent % 5) {
         case 0:
-          publish(PlannerChannels{}.state, garbage);
+          r.publish(PlannerChannels{}.state, garbage);
           break;
         case 1:
           stranger.utime = u;
-          publish(PlannerChannels{}.state, messaging::encode_to_vector(stranger));
+          r.send(PlannerChannels{}.state, stranger);
           break;
         case 2: {
-          tandem::robot_state_t s = test::home_state(robot, u);
+          tandem::robot_state_t s = test::home_state(r.robot, u);
           s.q[2] = std::nan("");
-          publish(PlannerChannels{}.state, messaging::encode_to_vector(s));
+          r.send(PlannerChannels{}.state, s);
           break;
         }
         case 3:
-          publish(PlannerChannels{}.goal, messaging::encode_to_vector(nobody));
+          r.send(PlannerChannels{}.goal, nobody);
           break;
         default:
-          publish(PlannerChannels{}.octomap, garbage);
+          r.publish(PlannerChannels{}.octomap, garbage);
       }
       if (u >= next_state) {
-        publish(PlannerChannels{}.state, messaging::encode_to_vector(test::home_state(robot, u)));
+        r.send(PlannerChannels{}.state, test::home_state(r.robot, u));
         next_state += 5000;
       }
     }
     rss_peak = std::max(rss_peak, resident_kb());
     std::this_thread::sleep_until(batch + std::chrono::milliseconds(10));  // 10k a second
   }
-  const double flood_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double flood_seconds = r.elapsed();
   size_t flood_statuses = 0;
   {
-    const std::lock_guard<std::mutex> lock(mutex);
-    flood_statuses = statuses.size();
+    const std::lock_guard<std::mutex> lock(r.mutex);
+    flood_statuses = r.statuses.size();
   }
-  // After the flood: states and a goal, planned.
-  for (int i = 0; i < 40; ++i) {
-    publish(PlannerChannels{}.state,
-            messaging::encode_to_vector(test::home_state(robot, utime_now())));
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    if (i == 10) publish(PlannerChannels{}.goal, messaging::encode_to_vector(reach_goal(robot, 7)));
-  }
-  for (int i = 0; i < 400; ++i) {
-    {
-      const std::lock_guard<std::mutex> lock(mutex);
-      if (plans > 0) break;
-    }
-    publish(PlannerChannels{}.state,
-            messaging::encode_to_vector(test::home_state(robot, utime_now())));
+  // After the flood: states, and a goal planned from them.
+  for (int i = 0; i < 400 && r.plan_count() == 0; ++i) {
+    r.send(PlannerChannels{}.state, test::home_state(r.robot, r.utime_now()));
+    if (i == 10) r.send(PlannerChannels{}.goal, reach_goal(r.robot, 7));
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  stop = true;
-  loop.join();
+  r.finish();
   std::printf(
       "flood: %d messages in %.2f s, %zu statuses out; RSS %ld kB before, peak %ld kB (+%ld)\n",
       sent, flood_seconds, flood_statuses, rss_before, rss_peak, rss_peak - rss_before);
-  // 5 kinds (state channel, unknown robots, robot A's states, goals, map channel) at 10 a second,
-  // their counts, the periodic ones: a few hundred, not 20000.
+  // 5 kinds (the state channel, the unknown robot, robot A's states, goals, the map channel) at
+  // 10 a second, their counts, the periodic ones: a few hundred, not 20000.
   EXPECT_LT(flood_statuses, 400u);
   bool counted = false;
-  for (const auto& s : statuses) counted |= s.message.find("more like it") != std::string::npos;
+  for (const auto& s : r.statuses) counted |= s.message.find("more like it") != std::string::npos;
   EXPECT_TRUE(counted);
   EXPECT_LT(rss_peak - rss_before, 64 * 1024);
-  EXPECT_GT(plans, 0);
+  EXPECT_GT(r.plans.size(), 0u);
 }
 
 // octomap_t of writeBinary tree data (per inner node two bytes of two bits per child, the low
@@ -618,104 +608,57 @@ TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
     EXPECT_TRUE(bus.said("more than 1048576 occupied voxels")) << bus.all();
     EXPECT_EQ(bus.daemon->replanner().maps(), 0);
   }
-  const description::RobotDescription robot = test::robot("robot_a");
-  lcm::LCM lcm("memq://");
   ReplannerSettings settings;
   settings.ocp.intervals = 20;  // five waypoints in a datagram
-  PlannerDaemon daemon(lcm, {&robot}, settings);
-  std::mutex mutex;
-  std::vector<Status> statuses;
-  messaging::CheckedSubscriber<Status> status_sub(
-      lcm, PlannerChannels{}.status,
-      [&](const Status& m, const std::string&) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        statuses.push_back(m);
-      },
-      [](const std::string&, const std::string&) {});
-  auto send = [&](const std::string& channel, const auto& msg) {
-    const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(msg);
-    lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
-  };
-  auto said = [&](const std::string& fragment) {
-    const std::lock_guard<std::mutex> lock(mutex);
-    for (const auto& s : statuses)
-      if (s.message.find(fragment) != std::string::npos) return true;
-    return false;
-  };
-  std::atomic<bool> stop{false};
-  std::thread loop([&] { daemon.run(stop); });
-  const int64_t start = 5'000'000;
-  const auto t0 = Clock::now();
-  auto utime_now = [&] {
-    return start + std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0).count();
-  };
-  // The robot follows the newest plan (at its knots' interpolation), so that re-solves succeed.
-  OcpSolution plan;
-  int64_t plan_start = 0;
-  int plans = 0;
-  messaging::CheckedSubscriber<tandem::trajectory_t> plan_sub(
-      lcm, PlannerChannels{}.trajectory,
-      [&](const tandem::trajectory_t& m, const std::string&) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        ASSERT_EQ(plan_from_message(m.robots[0], *robot.model, plan), "");
-        plan_start = m.start_utime;
-        ++plans;
-      },
-      [](const std::string&, const std::string&) {});
+  Running r(settings);
+  // The robot follows the newest plan, so that re-solves succeed.
   auto state_at = [&](int64_t u) {
-    tandem::robot_state_t s = test::home_state(robot, u);
-    const std::lock_guard<std::mutex> lock(mutex);
-    if (plan_start == 0 || u < plan_start) return s;
+    tandem::robot_state_t s = test::home_state(r.robot, u);
+    const std::lock_guard<std::mutex> lock(r.mutex);
+    if (r.plans.empty() || u < r.plans.back().start_utime) return s;
+    OcpSolution plan;
+    EXPECT_EQ(plan_from_message(r.plans.back().robots[0], *r.robot.model, plan), "");
     Eigen::VectorXd q, qd, qdd;
-    interpolate(plan, 0, std::min(1e-6 * static_cast<double>(u - plan_start), plan.t_opt), q, qd,
-                qdd);
-    for (int j = 0; j < robot.model->nv(); ++j) {
+    const double t = 1e-6 * static_cast<double>(u - r.plans.back().start_utime);
+    interpolate(plan, 0, std::min(t, plan.t_opt), q, qd, qdd);
+    for (int j = 0; j < r.robot.model->nv(); ++j) {
       s.q[static_cast<size_t>(j)] = q[j];
       s.qd[static_cast<size_t>(j)] = qd[j];
     }
     return s;
   };
-  // A goal of five waypoints: its plan runs for seconds.
+  // A goal of five waypoints, whose plan runs for seconds; once it runs, a slow map: 2^20 single
+  // voxels (the limit), far from the robot.
   bool goal_sent = false, map_sent = false;
-  int plans_at_map = -1, plans_at_build = -1;
+  size_t plans_at_map = 0, plans_at_build = 0;
   const long rss_before = resident_kb();
   long rss_peak = rss_before;
-  // A slow map: 2^20 single voxels (the limit), far from the robot.
-  while (Clock::now() - t0 < std::chrono::seconds(30)) {
-    const int64_t u = utime_now();
-    send(PlannerChannels{}.state, state_at(u));
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (elapsed > 0.1 && !goal_sent) {
-      send(PlannerChannels{}.goal, reach_goal(robot, 1, 5));
+  while (r.elapsed() < 30.0) {
+    const int64_t u = r.utime_now();
+    r.send(PlannerChannels{}.state, state_at(u));
+    if (r.elapsed() > 0.1 && !goal_sent) {
+      r.send(PlannerChannels{}.goal, reach_goal(r.robot, 1, 5));
       goal_sent = true;
     }
-    auto published = [&] {
-      const std::lock_guard<std::mutex> lock(mutex);
-      return plans;
-    };
-    if (!map_sent && published() >= 3) {
-      plans_at_map = published();
-      send(PlannerChannels{}.octomap, specks(7, u));
+    if (!map_sent && r.plan_count() >= 3) {
+      plans_at_map = r.plan_count();
+      r.send(PlannerChannels{}.octomap, specks(7, u));
       map_sent = true;
     }
     rss_peak = std::max(rss_peak, resident_kb());
-    if (map_sent && (said("map: ") || said("map refused"))) {
-      plans_at_build = published();
+    if (map_sent && (r.said("map: ") || r.said("map refused"))) {
+      plans_at_build = r.plan_count();
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  stop = true;
-  loop.join();
-  std::printf("a map of 2^20 single voxels built beside %d re-solved plans; RSS peak +%ld kB\n",
+  r.finish();
+  std::printf("a map of 2^20 single voxels built beside %zu re-solved plans; RSS peak +%ld kB\n",
               plans_at_build - plans_at_map, rss_peak - rss_before);
-  for (const auto& s : statuses)
-    if (s.message.rfind("map:", 0) == 0) std::printf("  %s\n", s.message.c_str());
-  std::string all;
-  for (const auto& st : statuses)
-    if (!st.message.empty()) all += st.message + "\n";
-  ASSERT_TRUE(map_sent) << all.substr(0, 5000);
-  EXPECT_TRUE(said("map: ")) << "map not built";
+  for (const auto& m : r.statuses)
+    if (m.message.rfind("map", 0) == 0) std::printf("  %s\n", m.message.c_str());
+  ASSERT_TRUE(map_sent);
+  EXPECT_TRUE(r.said("map: ")) << "map not built";
   EXPECT_GT(plans_at_build, plans_at_map);
 }
 
@@ -724,44 +667,19 @@ TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
 // A stop flag set during a long cold solve stops it at Ipopt's next iteration: run() returns
 // and the status says the solve was stopped.
 TEST(DaemonAbuse, TheStopFlagEndsALongColdSolve) {
-  const description::RobotDescription robot = test::robot("robot_a");
   ReplannerSettings settings;
   settings.cold_time_limit = 60.0;
   settings.ocp.intervals = 400;  // six waypoints: a cold solve of 6.6 s, 0.2 s an iteration
-  lcm::LCM lcm("memq://");
-  PlannerDaemon daemon(lcm, {&robot}, settings);
-  std::mutex mutex;
-  std::vector<Status> statuses;
-  messaging::CheckedSubscriber<Status> status_sub(
-      lcm, PlannerChannels{}.status,
-      [&](const Status& m, const std::string&) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        statuses.push_back(m);
-      },
-      [](const std::string&, const std::string&) {});
-  auto send = [&](const std::string& channel, const auto& msg) {
-    const std::vector<std::uint8_t> bytes = messaging::encode_to_vector(msg);
-    lcm.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
-  };
-  std::atomic<bool> stop{false};
-  std::thread loop([&] { daemon.run(stop); });
-  const auto t0 = Clock::now();
-  send(PlannerChannels{}.state, test::home_state(robot, 1'000'000));
-  send(PlannerChannels{}.goal, reach_goal(robot, 1, 6));
+  Running r(settings);
+  r.send(PlannerChannels{}.state, test::home_state(r.robot, 1'000'000));
+  r.send(PlannerChannels{}.goal, reach_goal(r.robot, 1, 6));
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   const auto stopped = Clock::now();
-  stop = true;
-  loop.join();
-  const double seconds = std::chrono::duration<double>(Clock::now() - stopped).count();
-  while (lcm.handleTimeout(0) > 0) {  // what it published last
-  }
-  std::printf("run() returned %.3f s after the stop flag (the solve had run %.1f s)\n", seconds,
-              std::chrono::duration<double>(stopped - t0).count());
-  // The solve ends with the loop (it would run for a minute otherwise).
-  bool said = false;
-  for (const auto& s : statuses)
-    said |= s.message.find("stopped (the planner is stopping)") != std::string::npos;
-  EXPECT_TRUE(said);
+  r.finish();
+  std::printf("run() returned %.3f s after the stop flag (the solve had run %.1f s)\n",
+              std::chrono::duration<double>(Clock::now() - stopped).count(), r.elapsed());
+  EXPECT_TRUE(r.plans.empty());
+  EXPECT_TRUE(r.said("stopped (the planner is stopping)"));
 }
 
 // ---- signed goals ----

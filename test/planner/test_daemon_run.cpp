@@ -1,5 +1,5 @@
-// PlannerDaemon::run, the deployed loop: a receiving thread keeps the newest state of each robot
-// while the planning thread solves. What it does not keep must still be answered.
+// PlannerDaemon::run, the deployed loop: a receiving thread queues what arrives, in order and
+// stamped with its arrival, while the planning thread solves. Every message must be answered.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -17,8 +17,8 @@ namespace tandem::planner {
 namespace {
 
 // States that arrive while a goal is solved: a bad one (NaN), then a good one, then one older
-// than that. Only the good one is kept as the newest; the bad and the stale one each get a
-// status naming the problem (before, the bad one was overwritten unseen and had none).
+// than that. The good one becomes the newest; the bad and the stale one each get a status
+// naming the problem (once, the bad one was overwritten unseen and had none).
 TEST(DaemonRun, StatesBehindASolveThatAreNotKeptStillGetTheirStatuses) {
   const description::RobotDescription robot = test::robot("robot_a");
   lcm::LCM lcm("memq://");

@@ -162,11 +162,6 @@ class Replanner {
   /// `received`: when it arrived, on the clock (us); without, the clock now.
   void on_state(const tandem::robot_state_t& msg);
   void on_state(const tandem::robot_state_t& msg, int64_t received);
-  /// What is wrong with a state in itself (its robot, joints and their values; not its time), ""
-  /// when nothing. Reads only what construction fixed, so another thread may call it: the
-  /// daemon's receiving thread keeps only the newest state of a robot, and checks each with it
-  /// first (a bad state overwritten before the planning thread saw it had no status).
-  std::string state_error(const tandem::robot_state_t& msg) const;
   /// A new goal (preempting the one being worked on), solved at the next update(), or a cancel.
   void on_goal(const tandem::goal_t& msg);
   /// A message that could not be decoded: a status message names it.
@@ -218,6 +213,7 @@ class Replanner {
   };
   /// What the planner knows of a robot's clock, and of the states that disagree with it.
   struct RobotClock {
+    bool known = false;     ///< offset learned (from a state with its receipt)
     int64_t offset = 0;     ///< us, utime - receipt: the largest of the accepted states'
     int64_t offset_at = 0;  ///< us, the receipt the offset is from (it may fall 1 ms per s)
     std::string refused;    ///< why the newest state that arrived was refused, "" if taken
