@@ -48,9 +48,8 @@ Header parse_header(std::string_view bytes, const std::string& where) {
   if (line.rfind("# Octomap OcTree binary file", 0) == 0)
     h.binary = true;
   else if (line.rfind("# Octomap OcTree file", 0) != 0)
-    throw Error(where + ": not an OctoMap file: the first line is '" +
-                std::string(line.substr(0, 60)) +
-                "', expected '# Octomap OcTree file' or '# Octomap OcTree binary file'");
+    throw Error(where + ": not an OctoMap file: the first line is " + messaging::quote(line, 60) +
+                ", expected '# Octomap OcTree file' or '# Octomap OcTree binary file'");
   bool has_id = false, has_size = false, has_res = false;
   while (true) {
     if (!next_line(line)) throw Error(where + ": header without a 'data' line");
@@ -68,7 +67,7 @@ Header parse_header(std::string_view bytes, const std::string& where) {
     } else if (token == "res") {
       has_res = static_cast<bool>(s >> h.resolution);
     } else {
-      throw Error(where + ": unknown header line '" + std::string(line.substr(0, 60)) + "'");
+      throw Error(where + ": unknown header line " + messaging::quote(line, 60));
     }
   }
   if (!has_id) throw Error(where + ": header without a tree id");
@@ -76,7 +75,8 @@ Header parse_header(std::string_view bytes, const std::string& where) {
   if (!has_res || !std::isfinite(h.resolution) || h.resolution < 1e-3 || h.resolution > 10.0)
     throw Error(where + ": header 'res' must be a resolution in [0.001, 10] m");
   if (h.id != "OcTree")
-    throw Error(where + ": tree id '" + h.id + "': only OcTree (occupancy) maps are supported");
+    throw Error(where + ": tree id " + messaging::quote(h.id) +
+                ": only OcTree (occupancy) maps are supported");
   h.data_offset = pos;
   return h;
 }

@@ -3,10 +3,14 @@
 The goals go to an LCM log (the file:// provider), are read back with lcm.EventLog and decoded
 with the generated types (on PYTHONPATH). Usage: test_tandem_goal.py
 """
+import hashlib
+import hmac
 import os
+import struct
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 import lcm
@@ -111,6 +115,29 @@ class Sent(unittest.TestCase):
         self.assertEqual((goal.command, goal.goal_id), (tandem.goal_t.CANCEL, 42))
         self.assertEqual((goal.num_robots, goal.num_grasps), (0, 0))
 
+    def test_signed_with_a_key(self):
+        """--key: a signed_goal_t whose MAC is HMAC-SHA-256 under the key of the domain, the
+        signing time and the goal's bytes (checked here independently of the tool's code)."""
+        with tempfile.TemporaryDirectory() as tmp:
+            key_file, log = os.path.join(tmp, "key"), os.path.join(tmp, "goal.lcm")
+            key = bytes(range(100, 132))
+            with open(key_file, "w") as f:
+                f.write(key.hex()[:20] + " \n" + key.hex()[20:] + "\n")
+            before = time.time_ns() // 1000
+            result = run_goal("--cancel", "42", "--key", key_file, url=f"file://{log}?mode=w")
+            self.assertEqual(result.returncode, 0, result.stderr)
+            self.assertIn("signed", result.stdout)
+            [event] = list(lcm.EventLog(log))
+        self.assertEqual(event.channel, "TANDEM_GOAL")
+        signed = tandem.signed_goal_t.decode(event.data)
+        self.assertGreaterEqual(signed.utime, before)
+        self.assertLess(signed.utime, before + 60_000_000)
+        mac = hmac.new(key, b"tandem.signed_goal_t" + struct.pack(">q", signed.utime) +
+                       signed.goal, hashlib.sha256).digest()
+        self.assertEqual(signed.mac, mac)
+        goal = tandem.goal_t.decode(signed.goal)
+        self.assertEqual((goal.command, goal.goal_id), (tandem.goal_t.CANCEL, 42))
+
     def test_print_without_sending(self):
         result = run_goal("--cancel", "42", "--print", "--dry-run")
         self.assertEqual(result.returncode, 0, result.stderr)
@@ -170,6 +197,18 @@ class Refused(unittest.TestCase):
             f.flush()
             self.assert_refused(run_goal("--scenario", f.name, "--dry-run"), f.name,
                                 "invalid YAML")
+
+    def test_bad_keys(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            missing = os.path.join(tmp, "missing.key")
+            self.assert_refused(run_goal("--cancel", "1", "--key", missing, "--dry-run"), missing)
+            for text, words in (("0011", "at least 16"), ("not hex at all", "hex digits"),
+                                ("0" * 5000, "larger than 4 KiB")):
+                file = os.path.join(tmp, "bad.key")
+                with open(file, "w") as f:
+                    f.write(text)
+                self.assert_refused(run_goal("--cancel", "1", "--key", file, "--dry-run"), file,
+                                    words)
 
     def test_bad_poses(self):
         self.assert_refused(run_goal("--frame", "tool0_a", "--position", "1", "2", "3",
