@@ -205,6 +205,8 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   /// and says so here.
   int stall_window = 0;
   bool stalled = false;
+  /// And at the first iteration after this is set (OcpSolver::set_stop), if not null.
+  const std::atomic<bool>* stop = nullptr;
 
   /// A collision constraint: sphere pair p (index into the candidate pairs) at knot k.
   struct CollisionRow {
@@ -853,7 +855,7 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
   bool intermediate_callback(Ipopt::AlgorithmMode, Index iteration, Number, Number inf_pr,
                              Number inf_du, Number mu, Number, Number, Number, Number, Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
+    if (std::chrono::steady_clock::now() >= deadline || (stop && stop->load())) return false;
     // A stall: the optimality error max(inf_pr, inf_du, mu) has not halved in stall_window
     // iterations (Tandem's LDL^T ran 500 and 3000 iterations next to a cooperative optimum
     // where MUMPS converged in 30).
@@ -1916,12 +1918,14 @@ struct OcpSolver::Impl {
   OcpProblem accepted_problem;
   std::vector<std::vector<Eigen::VectorXd>> accepted_q_goal;
   int dropped = 0;
-  int stalls = 0;  ///< of the last solve, each continued by MUMPS
+  int stalls = 0;                           ///< of the last solve, each continued by MUMPS
+  const std::atomic<bool>* stop = nullptr;  ///< set_stop
 
   // One Ipopt run of the NLP as it is; a stall of Tandem's LDL^T goes on with MUMPS from the
   // iterate it stalled at, with its multipliers.
   Ipopt::ApplicationReturnStatus optimize(bool reuse, int max_iterations, int& iterations) {
     nlp->stall_window = ldlt ? settings.stall_window : 0;
+    nlp->stalled = false;
     Ipopt::ApplicationReturnStatus status;
     {
       std::unique_lock<std::mutex> lock(mumps_mutex(), std::defer_lock);
@@ -2016,6 +2020,7 @@ struct OcpSolver::Impl {
       nlp = new IntTrapezoidalNlp(problem, settings, coarse_nlp->q_goal(),
                                   std::vector<Eigen::MatrixXd>(problem.robots.size()), wanted);
       nlp->deadline = coarse_nlp->deadline;
+      nlp->stop = stop;
       std::vector<Row> active = nlp->shift_from(coarse, 0.0, 0, /*refine=*/true);
       std::vector<Row> close = nlp->close_pairs(nlp->x_start.data(), settings.screening_distance);
       std::vector<Row> merged;
@@ -2066,7 +2071,8 @@ struct OcpSolver::Impl {
     seen = true;
     solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
     if (status == Ipopt::User_Requested_Stop)
-      solution.message = "out of time (Ipopt stopped at the deadline)";
+      solution.message = stop && stop->load() ? "stopped (the planner is stopping)"
+                                              : "out of time (Ipopt stopped at the deadline)";
     else if (!solved)
       solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
     return solution;
@@ -2080,6 +2086,10 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
 }
 
 OcpSolver::~OcpSolver() = default;
+
+void OcpSolver::set_stop(const std::atomic<bool>* stop) {
+  impl_->stop = stop;
+}
 
 OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   Impl& s = *impl_;
@@ -2099,6 +2109,15 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   set_start_options(*s.app, s.settings, false, s.settings.max_iterations, 0.0);
   const double setup_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup).count();
+  // The budget covers the setup too: a goal of many waypoints spends it on inverse kinematics.
+  if (time_budget > 0.0 && setup_time >= time_budget) {
+    failed.status = OcpStatus::kSolverFailed;
+    failed.message = "out of time: the setup (inverse kinematics, the NLP) took " +
+                     std::to_string(setup_time) + " s of the " + std::to_string(time_budget) +
+                     " s budget";
+    failed.setup_time = setup_time;
+    return failed;
+  }
   // The collocation NLP above gave the checks, the inverse kinematics and the guess.
   if (s.settings.transcription == Transcription::kMultipleShooting) {
     std::unique_lock<std::mutex> lock(mumps_mutex(), std::defer_lock);
@@ -2112,7 +2131,8 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   std::vector<Row> active = s.nlp->close_pairs(guess.data(), s.settings.screening_distance);
   s.nlp->set_active(active);
   int iterations = 0, rounds = 0;
-  s.nlp->deadline = deadline_after(start, time_budget);
+  s.nlp->deadline = deadline_after(setup, time_budget);
+  s.nlp->stop = s.stop;
   s.stalls = 0;
   const Ipopt::ApplicationReturnStatus status =
       s.solve_screened(active, false, s.settings.max_iterations, iterations, rounds);
@@ -2265,6 +2285,7 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
                     s.settings.resolve_barrier_init);
   const auto start = std::chrono::steady_clock::now();
   s.nlp->deadline = deadline_after(start, time_budget);
+  s.nlp->stop = s.stop;
   int iterations = 0, rounds = 0;
   s.stalls = 0;
   const Ipopt::ApplicationReturnStatus status =

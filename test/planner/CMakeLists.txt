@@ -2,7 +2,8 @@ tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_
   test_ocp_nlp.cpp test_verification.cpp test_scenario.cpp test_shooting_integrator.cpp
   test_plan_message.cpp test_shooting_ocp.cpp test_ocp_solver.cpp test_daemon_logs.cpp
   test_obstacle_map.cpp test_ocp_obstacles.cpp test_daemon_maps.cpp test_daemon_run.cpp
-  test_reachability.cpp test_replanner.cpp test_goal_sampler.cpp test_multistart.cpp)
+  test_reachability.cpp test_replanner.cpp test_goal_sampler.cpp test_multistart.cpp
+  test_daemon_abuse.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner tandem_test_allocation_probe)
 
 # The command line on a shipped scenario: solves, verifies, writes the trajectory.
@@ -113,5 +114,23 @@ add_test(NAME planner.logplayer_flood
     ${PROJECT_SOURCE_DIR}/config/planner/robot_a.yaml ${PROJECT_SOURCE_DIR}/test/logs/malformed.lcm
     --flood 50)
 set_tests_properties(planner.logplayer_flood PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
+  TIMEOUT 300)
+
+# Signals: SIGHUP, SIGUSR1, SIGUSR2, SIGPIPE leave the daemon running; SIGTERM mid-solve stops it
+# at Ipopt's next iteration.
+add_test(NAME planner.processes_signals
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_daemon_signals.py $<TARGET_FILE:tandem-planner>
+    $<TARGET_FILE:tandem-sim>)
+set_tests_properties(planner.processes_signals PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
+  TIMEOUT 300)
+
+# Signed goals: a daemon with a key takes what tools/tandem-goal --key signs, nothing else.
+add_test(NAME planner.processes_signed_goals
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${TANDEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_daemon_auth.py $<TARGET_FILE:tandem-planner>)
+set_tests_properties(planner.processes_signed_goals PROPERTIES
   ENVIRONMENT "PYTHONPATH=${TANDEM_LCM_PYTHON_DIR}" PASS_REGULAR_EXPRESSION "\n0 failed"
   TIMEOUT 300)
