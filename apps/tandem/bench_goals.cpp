@@ -239,9 +239,12 @@ void print_column(const char* name, const Column& c) {
     std::printf("%-20s %4d/%-4d\n", name, 0, 0);
     return;
   }
-  std::printf("%-20s %4d/%-4d %7.3f %7.3f %7.3f   %7.3f %7.3f %7.3f   %5.0f %5.0f %5.0f\n", name,
-              c.verified, c.run, percentile(c.t_opt, 0.5), percentile(c.t_opt, 0.95),
-              percentile(c.t_opt, 1.0), percentile(c.time, 0.5), percentile(c.time, 0.95),
+  char t_opt[32] = "      -       -       -";  // t_opt of verified plans only
+  if (!c.t_opt.empty())
+    std::snprintf(t_opt, sizeof t_opt, "%7.3f %7.3f %7.3f", percentile(c.t_opt, 0.5),
+                  percentile(c.t_opt, 0.95), percentile(c.t_opt, 1.0));
+  std::printf("%-20s %4d/%-4d %s   %7.3f %7.3f %7.3f   %5.0f %5.0f %5.0f\n", name, c.verified,
+              c.run, t_opt, percentile(c.time, 0.5), percentile(c.time, 0.95),
               percentile(c.time, 1.0), percentile(c.iterations, 0.5),
               percentile(c.iterations, 0.95), percentile(c.iterations, 1.0));
 }
@@ -267,7 +270,7 @@ int sweep(const SweepOptions& options) {
   if (!options.dump.empty()) fs::create_directories(options.dump);
   std::printf(
       "bench goals: %s, %d goals, seed %u, N = %d, %s settings and tolerances, cold solves "
-      "within %.1f s, multi-start K = %d on %d thread(s)\n",
+      "within %g s, multi-start K = %d on %d thread(s)\n",
       scenario.name.c_str(), options.count, options.seed, settings.intervals,
       options.daemon ? "the daemon's" : "the scenario's", options.time_limit, options.starts,
       options.threads);
@@ -321,8 +324,12 @@ int sweep(const SweepOptions& options) {
         best.t_opt = b.t_opt;
         best.iterations = b.iterations;
       } else {
+        // The first start's words: the solver's, or the checks its plan failed.
+        const planner::StartOutcome& first_start = r.starts.front();
         best.reason = "no start verified";
-        best.words = r.starts.front().message;
+        best.words = first_start.message;
+        for (const auto& f : first_start.failures)
+          best.words += (best.words.empty() ? "" : "; ") + f.words;
       }
     }
     chain.add(first);
