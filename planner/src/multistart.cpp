@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <thread>
@@ -12,25 +11,6 @@
 #include "tandem/dynamics/error.hpp"
 
 namespace tandem::planner {
-
-namespace {
-
-// MUMPS 5.5 (Debian's sequential build, under Ipopt 3.11) keeps state in Fortran module variables:
-// two factorizations at once on two threads ended the process ("PB allocation in
-// DMUMPS_LOAD_INIT", test_multistart.cpp). Solves that use it take turns; Tandem's LDL^T keeps
-// everything in its handle and runs in parallel.
-std::mutex mumps_mutex;
-
-// The linear solver OcpSolver picks (ocp.cpp, its constructor): MUMPS when asked, or by default
-// with the quasi-Newton Hessian (FD, exact_hessian false, multiple shooting).
-bool uses_mumps(const OcpSettings& s) {
-  const bool quasi_newton = !s.exact_hessian || s.model == DynamicsModel::kForwardDynamics ||
-                            s.transcription == Transcription::kMultipleShooting;
-  return s.linear_solver == LinearSolver::kMumps ||
-         (s.linear_solver == LinearSolver::kAuto && quasi_newton);
-}
-
-}  // namespace
 
 std::vector<std::vector<Eigen::VectorXd>> multistart_seeds(const OcpProblem& problem, int count,
                                                            unsigned seed, double spread) {
@@ -86,7 +66,6 @@ MultiStartResult solve_multistart(const OcpProblem& problem, const OcpSettings& 
   std::vector<OcpSolution> solutions(seeds.size());
   std::atomic<size_t> next{0};
   std::vector<std::exception_ptr> errors(seeds.size());
-  const bool serialize = uses_mumps(settings);
   auto work = [&] {
     std::optional<OcpSolver> solver(std::in_place, settings);
     for (size_t k = next++; k < seeds.size(); k = next++) try {
@@ -99,10 +78,9 @@ MultiStartResult solve_multistart(const OcpProblem& problem, const OcpSettings& 
         }
         OcpProblem p = problem;
         for (size_t r = 0; r < p.robots.size(); ++r) p.robots[r].guess_seed = seeds[k][r];
-        std::unique_lock<std::mutex> lock(mumps_mutex, std::defer_lock);
-        if (serialize) lock.lock();
+        // MUMPS's solves take turns inside OcpSolver (its global state); Tandem's LDL^T runs in
+        // parallel.
         OcpSolution s = solver->solve(p, budget);
-        if (serialize) lock.unlock();
         StartOutcome& o = result.starts[k];
         o.run = true;
         o.status = s.status;
@@ -119,9 +97,6 @@ MultiStartResult solve_multistart(const OcpProblem& problem, const OcpSettings& 
       } catch (...) {
         errors[k] = std::current_exception();  // bad input: thrown again by the caller's thread
       }
-    // Ipopt frees the last solve's MUMPS instance with the solver.
-    std::unique_lock<std::mutex> lock(mumps_mutex, std::defer_lock);
-    if (serialize) lock.lock();
     solver.reset();
   };
   const int threads = std::min<int>(options.threads, static_cast<int>(seeds.size()));

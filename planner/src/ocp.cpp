@@ -2085,7 +2085,11 @@ OcpSolver::OcpSolver(const OcpSettings& settings) : impl_(std::make_unique<Impl>
   impl_->ldlt = uses_ldlt(settings);
 }
 
-OcpSolver::~OcpSolver() = default;
+// Ipopt frees its MUMPS instances with the application, which touches MUMPS's global state.
+OcpSolver::~OcpSolver() {
+  const std::lock_guard<std::mutex> lock(mumps_mutex());
+  impl_.reset();
+}
 
 void OcpSolver::set_stop(const std::atomic<bool>* stop) {
   impl_->stop = stop;

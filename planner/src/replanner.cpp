@@ -86,6 +86,7 @@ void target_error(const OcpRobot& r, const Eigen::VectorXd& q, int w, double& po
 
 OcpSettings replanning(OcpSettings s) {
   s.acceptance = VerificationTolerances{};
+  s.posture_weight = 1e-2;
   s.limit_scale = 0.95;
   s.position_margin = 1e-3;
   s.start_overlap = 2e-3;

@@ -47,7 +47,8 @@ namespace tandem::planner {
 /// starts (measured states) allowed 2 mm inside the sphere margin, and re-solves capped at 12
 /// iterations: on the plan they take 0-2, and the rare one that needs more keeps the plan in
 /// force rather than run late (robot A, tandem bench replan: p99 30-35 ms with 30, 13-21 ms
-/// with 12, the goals reached alike).
+/// with 12, the goals reached alike); the daemon's tolerances (VerificationTolerances{}) and a
+/// posture term, so that goal after goal the robots do not drift in their null spaces.
 OcpSettings replanning(OcpSettings s);
 
 /// What one message may ask of the planner (the planner YAML's `limits:`), checked before any
