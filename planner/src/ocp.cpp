@@ -274,6 +274,29 @@ class IntTrapezoidalNlp : public Ipopt::TNLP {
     return rows;
   }
 
+  /// The least of rows' distances along trajectory x beyond what they must keep (m; negative:
+  /// violated), rows sorted by knot; +infinity for none.
+  double least_clearance(const std::vector<CollisionRow>& rows, const Number* x) {
+    double least = std::numeric_limits<double>::infinity();
+    int knot = -1;
+    for (const CollisionRow& row : rows) {
+      if (row.knot != knot && !set_knot(x, knot = row.knot)) return -least;
+      if (is_obstacle(row)) {
+        const ObstacleRow o = obstacle_row(row);
+        const auto r = static_cast<size_t>(o.sphere->robot);
+        box_signed_distance(
+            *o.box, dynamics::sphere_center(*robots_[r].robot->model, ws_[r], o.sphere->sphere),
+            obstacle_query_);
+        least = std::min(least, obstacle_query_.distance - o.sphere->sphere.sphere().radius -
+                                    settings_.obstacle_margin);
+      } else {
+        least = std::min(
+            least, separation(pairs_[static_cast<size_t>(row.pair)]) - settings_.collision_margin);
+      }
+    }
+    return least;
+  }
+
   /// The next solve starts at the last solution with its multipliers.
   void start_from_last_solve() {
     x_start = x_solution;
@@ -1973,12 +1996,17 @@ struct OcpSolver::Impl {
       std::set_difference(close.begin(), close.end(), active.begin(), active.end(),
                           std::back_inserter(missing));
       if (missing.empty()) break;
+      // Pairs the solution passes through (robot A's wrist 0.16 m into its shoulder: from the
+      // solution with its multipliers and a barrier of 1e-6, 470 iterations of restoration)
+      // are solved for from the solution afresh, at the cold barrier; pairs it only came near,
+      // warm.
+      const bool through = nlp->least_clearance(missing, nlp->x_solution.data()) < -1e-3;
       std::vector<Row> merged;
       std::set_union(active.begin(), active.end(), missing.begin(), missing.end(),
                      std::back_inserter(merged));
       active = std::move(merged);
       nlp->start_from_last_solve();
-      set_start_options(*app, settings, true, max_iterations, settings.warm_barrier_init);
+      set_start_options(*app, settings, !through, max_iterations, settings.warm_barrier_init);
     }
     return status;
   }
