@@ -81,6 +81,7 @@ struct Outcome {
   double rate_excess = 0.0, collision_distance = 0.0;
   std::string reason;  ///< "" when verified, else the failure's kind
   std::string words;   ///< the solver's or the verification's
+  std::string starts;  ///< multi-start: each start's verified t_opt, '-' for none, ';' between
   bool verified() const { return run && reason.empty(); }
 };
 
@@ -266,7 +267,7 @@ int sweep(const SweepOptions& options) {
     csv = std::make_unique<std::ofstream>(options.csv);
     if (!*csv) throw Error(options.csv + ": cannot write the CSV file");
     *csv << "goal,start,status,ipopt_status,verified,reason,t_opt,time,iterations,ratio_to_best,"
-            "rate_excess,collision_distance,words\n";
+            "rate_excess,collision_distance,starts,words\n";
   }
   if (!options.dump.empty()) fs::create_directories(options.dump);
   std::printf(
@@ -319,6 +320,8 @@ int sweep(const SweepOptions& options) {
       const planner::MultiStartResult r = planner::solve_multistart(problem, settings, m);
       best.run = true;
       best.time = r.wall_time;
+      for (const planner::StartOutcome& o : r.starts)
+        best.starts += (best.starts.empty() ? "" : ";") + (o.verified() ? number(o.t_opt) : "-");
       if (r.best_start >= 0) {
         const planner::StartOutcome& b = r.starts[static_cast<size_t>(r.best_start)];
         best.status = b.status;
@@ -380,8 +383,8 @@ int sweep(const SweepOptions& options) {
         *csv << g << "," << kind << "," << static_cast<int>(o.status) << "," << o.ipopt_status
              << "," << o.verified() << "," << o.reason << "," << number(o.t_opt) << ","
              << number(o.time) << "," << o.iterations << "," << number(r) << ","
-             << number(o.rate_excess) << "," << number(o.collision_distance) << ",\"" << words
-             << "\"\n";
+             << number(o.rate_excess) << "," << number(o.collision_distance) << "," << o.starts
+             << ",\"" << words << "\"\n";
       };
       row("chain", first, ratio);
       row("chain_home_guess", second, 0.0);

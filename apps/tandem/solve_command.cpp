@@ -242,7 +242,8 @@ void write_json(const std::string& path, const planner::Scenario& scenario,
   }
   std::fprintf(f, ",\"result\":{\"status\":\"%s\",\"message\":", status_name(s.status));
   json::string(f, s.message);
-  std::fprintf(f, ",\"ipopt_status\":%d,\"iterations\":%d,\"refinements\":%d,\"stalls\":%d,"
+  std::fprintf(f,
+               ",\"ipopt_status\":%d,\"iterations\":%d,\"refinements\":%d,\"stalls\":%d,"
                "\"solve_time\":",
                s.ipopt_status, s.iterations, s.refinements, s.stalls);
   json::number(f, s.solve_time);

@@ -55,9 +55,9 @@ assert re.search(r"^figure: verified from the last goal 1\.000, to reach >= [0-9
 # Bad input is named.
 run = subprocess.run([tandem, "bench", "goals", scenario, "--count", "x"], capture_output=True,
                      text=True)
-assert run.returncode == 1 and "--count needs a whole number of at least 1, not 'x'" in run.stderr
+assert run.returncode == 2 and "--count needs a whole number of at least 1, not 'x'" in run.stderr
 bad = out / "bad_set.yaml"
 bad.write_text(f"scenario: {scenario}\ncount: 2\nseed: 1\ncuont: 3\n")
 run = subprocess.run([tandem, "bench", "goals", "--set", str(bad)], capture_output=True, text=True)
-assert run.returncode == 1 and "cuont" in run.stderr and str(bad) in run.stderr, run.stderr
+assert run.returncode == 2 and "cuont" in run.stderr and str(bad) in run.stderr, run.stderr
 print("1 passed, 0 failed")

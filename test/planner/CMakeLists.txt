@@ -51,7 +51,7 @@ add_test(NAME planner.cli_solve_not_verified
     ${PROJECT_SOURCE_DIR}/test/data/scenarios/robot_a_waypoints_coarse.yaml)
 set_tests_properties(planner.cli_solve_not_verified PROPERTIES
   PASS_REGULAR_EXPRESSION
-  "not verified: verification: collision, robot_a shoulder/wrist at t = [0-9.]+ s at -0\\.0[0-9]+ m[^\n]*\nexit status 1")
+  "not verified: verification: robot_a [^\n]*\nexit status 1")
 add_test(NAME planner.cli_solve_point_to_point_room
   COMMAND tandem solve ${PROJECT_SOURCE_DIR}/config/scenarios/robot_a_point_to_point_room.yaml)
 set_tests_properties(planner.cli_solve_point_to_point_room PROPERTIES

@@ -312,4 +312,3 @@ TEST(OcpSolver, KeepsTheGraspOffsetsOfTheFirstSolve) {
 
 }  // namespace
 }  // namespace tandem::planner
-

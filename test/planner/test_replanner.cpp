@@ -49,12 +49,20 @@ class ReplannerRobotA : public ::testing::Test {
     settings.ocp = replanning(scenario.settings);
     replanner = std::make_unique<Replanner>(
         std::vector<const description::RobotDescription*>{&robot}, settings, sink);
-    replanner->on_state(test::home_state(robot, 1'000'000));
+    // The planner's clock is the robot's (states arrive as they are measured): a state that
+    // comes seconds after the one before is not a clock that jumped.
+    replanner->set_clock([this] { return now; });
+    arrive(test::home_state(robot, 1'000'000));
     replanner->on_goal(goal_message(scenario.problem, 1, 1'000'000));
     replanner->update();
     ASSERT_EQ(sink.plans.size(), 1u);
   }
+  void arrive(const tandem::robot_state_t& state) {
+    now = state.utime;
+    replanner->on_state(state, now);
+  }
   const description::RobotDescription robot = test::robot("robot_a");
+  int64_t now = 0;  ///< us, the planner's clock
   Scenario scenario;
   ReplannerSettings settings;
   Recorder sink;
@@ -67,13 +75,13 @@ TEST_F(ReplannerRobotA, ReachesTheGoalOnlyAtRest) {
   // At the targets after the plan's end, but the joints still move at 1 cm/s or 0.01 rad/s.
   tandem::robot_state_t moving = on_plan(robot, plan, last, 0.01);
   moving.utime += 100'000;
-  replanner->on_state(moving);
+  arrive(moving);
   replanner->update();
   EXPECT_FALSE(sink.said(tandem::planner_status_t::REACHED));
   EXPECT_EQ(replanner->state(), int8_t{tandem::planner_status_t::EXECUTING});
   tandem::robot_state_t resting = on_plan(robot, plan, last);
   resting.utime = moving.utime + 50'000;
-  replanner->on_state(resting);
+  arrive(resting);
   replanner->update();
   EXPECT_TRUE(sink.said(tandem::planner_status_t::REACHED));
 }
@@ -82,7 +90,7 @@ TEST_F(ReplannerRobotA, AGoalSentInMotionStartsOnThePlanInForce) {
   const tandem::trajectory_t plan = sink.plans.front();
   const int k = plan.robots.front().num_knots / 3;
   const tandem::robot_state_t mid = on_plan(robot, plan, k);
-  replanner->on_state(mid);
+  arrive(mid);
   OcpProblem back = scenario.problem;
   back.robots[0].targets = {{robot.tcp_frames[0], test::reach_from_home(robot, {0, 0, 0}, 0.0)}};
   replanner->on_goal(goal_message(back, 2, mid.utime));
