@@ -214,7 +214,12 @@ void write_scenario(const fs::path& file, const std::string& name, const std::st
       << "\n  position_margin: " << number(o.position_margin)
       << "\n  warm_max_iterations: " << o.warm_max_iterations
       << "\n  obstacle_margin: " << number(o.obstacle_margin)
-      << "\n  start_overlap: " << number(o.start_overlap) << "\n";
+      << "\n  start_overlap: " << number(o.start_overlap)
+      << "\n  max_interval: " << number(o.max_interval)
+      << "\n  max_refinements: " << o.max_refinements
+      << "\n  max_phase_intervals: " << o.max_phase_intervals
+      << "\n  stall_window: " << o.stall_window
+      << "\n  posture_weight: " << number(o.posture_weight) << "\n";
 }
 
 struct Column {
@@ -281,8 +286,9 @@ int sweep(const SweepOptions& options) {
   std::vector<Eigen::VectorXd> at;
   for (const auto& r : base.robots) at.push_back(r.q0);
   const std::vector<Eigen::VectorXd> home = at;
-  Column chain, retry, from_home, multistart;
-  int rescued = 0, within = 0, compared = 0;
+  Column chain, retry, from_home, multistart, search;
+  int rescued = 0, within = 0, compared = 0, search_within = 0, search_compared = 0;
+  const planner::ReplannerSettings daemon;  // its cold search
   std::vector<std::string> failures;
   planner::OcpSolver solver(settings);
   for (int g = 0; g < options.count; ++g) {
@@ -336,7 +342,29 @@ int sweep(const SweepOptions& options) {
           best.words += (best.words.empty() ? "" : "; ") + f.words;
       }
     }
+    // The daemon's cold search (--daemon): its guesses, two at a time, while it has time
+    // (Replanner::plan_goal), the random ones drawn from other seeds than multi-start's.
+    Outcome searched;
+    OcpSolution searched_plan;
+    if (options.daemon) {
+      planner::MultiStartOptions m;
+      m.starts = daemon.cold_starts;
+      m.threads = daemon.cold_threads;
+      m.seed = ~(options.seed + static_cast<unsigned>(g));
+      m.solve_time_limit = options.time_limit;
+      m.search_time = daemon.cold_search_time;
+      m.tolerances = tolerances;
+      planner::MultiStartResult r = planner::solve_multistart(problem, settings, m);
+      searched = outcome_of(problem, settings, tolerances, r.best);
+      searched.time = r.wall_time;
+      searched_plan = std::move(r.best);
+      if (searched.verified() && best.verified()) {
+        ++search_compared;
+        search_within += searched.t_opt <= 1.01 * best.t_opt;
+      }
+    }
     chain.add(first);
+    search.add(searched);
     retry.add(second);
     from_home.add(start);
     multistart.add(best);
@@ -375,6 +403,7 @@ int sweep(const SweepOptions& options) {
     report("chain_home_guess", second, problem);
     report("home", start, at_home);
     report("multistart", best, problem);
+    report("search", searched, problem);
     if (csv) {
       auto row = [&](const char* kind, const Outcome& o, double r) {
         if (!o.run) return;
@@ -390,9 +419,14 @@ int sweep(const SweepOptions& options) {
       row("chain_home_guess", second, 0.0);
       row("home", start, 0.0);
       row("multistart", best, 0.0);
+      row("search", searched, 0.0);
     }
-    // The robots end where the plan in force ends; after a failure they stay.
-    const OcpSolution* done = first.verified() ? &s : second.verified() ? &s2 : nullptr;
+    // The robots end where the plan in force ends (the daemon's: its search's); after a
+    // failure they stay.
+    const OcpSolution* done = options.daemon      ? (searched.verified() ? &searched_plan : nullptr)
+                              : first.verified()  ? &s
+                              : second.verified() ? &s2
+                                                  : nullptr;
     if (done)
       for (size_t r = 0; r < robots; ++r) {
         const auto& model = *base.robots[r].robot->model;
@@ -419,34 +453,48 @@ int sweep(const SweepOptions& options) {
     std::snprintf(name, sizeof name, "multi-start, K = %d", options.starts);
     print_column(name, multistart);
   }
+  if (options.daemon) {
+    char name[40];
+    std::snprintf(name, sizeof name, "the daemon's search");
+    print_column(name, search);
+  }
   std::printf("from the last goal, either guess: %d/%d verified (the home guess rescued %d)\n",
               chain.verified + rescued, chain.run, rescued);
   if (options.starts > 0)
     std::printf("t_opt within 1 %% of the best of %d starts: %d/%d goals\n", options.starts, within,
                 compared);
+  if (options.daemon && options.starts > 0)
+    std::printf(
+        "the daemon's search (up to %d guesses, %d at a time, within %g s): t_opt within 1 %% of "
+        "the best of %d starts: %d/%d goals\n",
+        daemon.cold_starts, daemon.cold_threads, daemon.cold_search_time, options.starts,
+        search_within, search_compared);
   for (const auto& [name, column] :
        {std::pair<const char*, const Column*>{"from the last goal", &chain},
         {"again, home guess", &retry},
         {"from the start", &from_home},
-        {"multi-start", &multistart}})
+        {"multi-start", &multistart},
+        {"the daemon's search", &search}})
     for (const auto& [reason, n] : column->reasons)
       std::printf("failures, %s: %s: %d\n", name, reason.c_str(), n);
   for (const auto& f : failures) std::printf("  %s\n", f.c_str());
-  // The figures to reach: exit status 1 when one is missed.
+  // The figures to reach: exit status 1 when one is missed; with --daemon, of its search.
   using sim::percentile;
-  const double median = percentile(chain.time, 0.5), p95 = percentile(chain.time, 0.95);
+  const Column& judged = options.daemon ? search : chain;
+  const int in = options.daemon ? search_within : within;
+  const int of = options.daemon ? search_compared : compared;
+  const double median = percentile(judged.time, 0.5), p95 = percentile(judged.time, 0.95);
   const struct {
     const char* name;
     double measured, goal;
     bool at_least;
-  } figures[] = {
-      {"verified from the last goal", static_cast<double>(chain.verified) / chain.run,
-       options.verified, true},
-      {"within 1 % of the best start", compared ? static_cast<double>(within) / compared : 0.0,
-       options.within_best, true},
-      {"cold solve p95 / median", median > 0.0 ? p95 / median : 0.0, options.p95_over_median,
-       false},
-      {"cold solve p95 (s)", p95, options.p95_time, false}};
+  } figures[] = {{"verified from the last goal", static_cast<double>(judged.verified) / judged.run,
+                  options.verified, true},
+                 {"within 1 % of the best start", of ? static_cast<double>(in) / of : 0.0,
+                  options.within_best, true},
+                 {"cold solve p95 / median", median > 0.0 ? p95 / median : 0.0,
+                  options.p95_over_median, false},
+                 {"cold solve p95 (s)", p95, options.p95_time, false}};
   int missed = 0;
   for (const auto& f : figures) {
     if (std::isnan(f.goal)) continue;

@@ -122,6 +122,8 @@ PlannerConfig load_planner_config(const std::string& file) {
                     "map_replan_budget",
                     "map_replan_attempts",
                     "cold_threads",
+                    "cold_starts",
+                    "cold_search_time",
                     "future_tolerance",
                     "clock_jump_states",
                     "effort_slack",
@@ -145,13 +147,15 @@ PlannerConfig load_planner_config(const std::string& file) {
           {"obstacle_tolerance", &s.obstacle_tolerance, 0.0, 1.0},
           {"map_replan_budget", &s.map_replan_budget, 0.1, 100.0},
           {"future_tolerance", &s.future_tolerance, 1e-3, 60.0},
-          {"effort_slack", &s.effort_slack, 0.0, 100.0}})
+          {"effort_slack", &s.effort_slack, 0.0, 100.0},
+          {"cold_search_time", &s.cold_search_time, 0.0, 600.0}})
       if (const auto v = rp->optional(key)) *value = v->as_double(lo, hi);
     for (auto [key, value, lo, hi] :
          {std::tuple{"map_replan_attempts", &s.map_replan_attempts, 1, 100},
           {"clock_jump_states", &s.clock_jump_states, 1, 1000},
           {"refusals_per_second", &s.refusals_per_second, 1, 10000},
-          {"cold_threads", &s.cold_threads, 1, 2}})
+          {"cold_threads", &s.cold_threads, 1, 2},
+          {"cold_starts", &s.cold_starts, 1, 64}})
       if (const auto v = rp->optional(key)) *value = v->as_int(lo, hi);
   }
   if (const auto limits = root.optional("limits")) {

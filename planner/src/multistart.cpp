@@ -68,7 +68,11 @@ MultiStartResult solve_multistart(const OcpProblem& problem, const OcpSettings& 
   std::vector<std::exception_ptr> errors(seeds.size());
   auto work = [&] {
     std::optional<OcpSolver> solver(std::in_place, settings);
+    double last = 0.0;  // s, this thread's last start
     for (size_t k = next++; k < seeds.size(); k = next++) try {
+        const double elapsed = std::chrono::duration<double>(Clock::now() - begin).count();
+        if (options.search_time > 0.0 && last > 0.0 && elapsed + last > options.search_time)
+          continue;
         double budget = options.solve_time_limit;
         if (options.time_budget > 0.0) {
           const double left =
@@ -81,6 +85,7 @@ MultiStartResult solve_multistart(const OcpProblem& problem, const OcpSettings& 
         // MUMPS's solves take turns inside OcpSolver (its global state); Tandem's LDL^T runs in
         // parallel.
         OcpSolution s = solver->solve(p, budget);
+        last = std::chrono::duration<double>(Clock::now() - begin).count() - elapsed;
         StartOutcome& o = result.starts[k];
         o.run = true;
         o.status = s.status;

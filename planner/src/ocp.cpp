@@ -1664,6 +1664,10 @@ std::vector<std::vector<FrameTarget>> inverse_kinematics_targets(const OcpProble
 
 namespace {
 
+// m, rad: how far from its targets the guess's inverse kinematics may end.
+constexpr double kGuessPositionError = 1e-4;
+constexpr double kGuessOrientationError = 1e-3;
+
 // With grasps, a joint-space blend would tear the workpiece apart: the holding robots follow
 // instead each first holder's TCP along a smooth pose blend (positions on a line, rotations on
 // the geodesic, both timed by 3 s^2 - 2 s^3), the other holders where the grasp puts them, by
@@ -1805,7 +1809,10 @@ Ipopt::SmartPtr<IntTrapezoidalNlp> prepare_nlp(const OcpProblem& problem,
           add_world_spheres(*robots[before].robot, q_goal[before][static_cast<size_t>(w)], world);
       const IkResult ik =
           guess_ik(*r.robot, settings, problem.obstacles.get(), ws, at_w, seed, std::move(world));
-      if (!ik.converged) {
+      // A guess need not be exact (the OCP's terminal constraints are): inverse kinematics
+      // that ends 2 um short of its 1 um tolerance is no reason to call a goal unreachable.
+      if (!ik.converged && (ik.position_error > kGuessPositionError ||
+                            ik.orientation_error > kGuessOrientationError)) {
         std::ostringstream s;
         s << "robot '" << r.robot->name << "': waypoint " << w
           << " is out of reach (closest pose found is " << ik.position_error << " m and "

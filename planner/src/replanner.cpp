@@ -13,6 +13,7 @@
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/messaging/checked.hpp"
 #include "tandem/messaging/quote.hpp"
+#include "tandem/planner/multistart.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/verification.hpp"
@@ -26,6 +27,8 @@ using messaging::quote;
 
 // s from a plan's publication to its arrival at the robots, allowed for in its start time.
 constexpr double kLatency = 0.01;
+// rad or m: a further guess moves every joint of the start or the home within +-kSeedSpread.
+constexpr double kSeedSpread = 0.5;
 // us: utimes beyond are refused (sums of times cannot overflow; a double holds them exactly).
 constexpr int64_t kMaxUtime = int64_t{1} << 53;
 // s: receipt times of one clock's states scatter this much on a loaded machine.
@@ -101,7 +104,8 @@ Replanner::Replanner(std::vector<const description::RobotDescription*> robots,
       sink_(sink),
       solver_(settings.ocp),
       map_solver_(settings.ocp),
-      spare_(settings.ocp) {
+      spare_(settings.ocp),
+      spare2_(settings.ocp) {
   if (robots_.empty()) throw Error("replanner: no robot");
   for (size_t i = 0; i < robots_.size(); ++i)
     for (size_t j = 0; j < i; ++j)
@@ -127,6 +131,7 @@ void Replanner::set_stop(const std::atomic<bool>* stop) {
   solver_.set_stop(stop);
   map_solver_.set_stop(stop);
   spare_.set_stop(stop);
+  spare2_.set_stop(stop);
 }
 
 std::string Replanner::check_fields(const tandem::robot_state_t& msg, size_t& robot,
@@ -668,17 +673,59 @@ void Replanner::solve_new_goal() {
     tried_home = true;
   }
   if (tried_home) judge(spare_, second);
-  cold_times_.push_back(std::max(first.spent, second.spent));
-  const double spent = cold_times_.back();
   // The home guess's plan when it alone verified, or verified with a shorter motion.
   const bool home_wins = tried_home && second.error.empty() &&
                          (!first.error.empty() || second.s.t_opt < first.s.t_opt);
   if (home_wins) solver_.swap(spare_);
-  const Attempt& won = home_wins ? second : first;
+  // Where the plan came from, and what the guesses before it said when they failed.
+  std::string failed = first.error.empty() ? "" : "from their states: " + first.error;
+  if (tried_home && !second.error.empty())
+    failed += (failed.empty() ? "" : "; ") + std::string("from their homes: ") + second.error;
+  std::string from = home_wins ? "a guess made at the robots' homes" : "";
+  Attempt won = home_wins ? second : first;
+  int more_guesses = 0;
+  // More guesses while the search has time, the shortest verified plan kept on solver_.
+  double spent = std::max(first.spent, second.spent);
+  if (first.s.status != OcpStatus::kInvalidStart && settings_.cold_starts > 2) {
+    const std::vector<std::vector<Eigen::VectorXd>> seeds = multistart_seeds(
+        problem, settings_.cold_starts, static_cast<unsigned>(goal_id_), kSeedSpread);
+    const double search = std::min(settings_.cold_search_time, budget - slack);
+    double pair = spent;  // s, what the last pair took
+    for (size_t k = 2; k < seeds.size() && spent + pair <= search && !(stop_ && *stop_);) {
+      Attempt more[2];
+      OcpSolver* solvers[2] = {&spare_, &spare2_};
+      const size_t count = std::min<size_t>(2, seeds.size() - k);
+      const auto run = [&](size_t i) {
+        OcpProblem p = problem;
+        for (size_t r = 0; r < p.robots.size(); ++r) p.robots[r].guess_seed = seeds[k + i][r];
+        more[i].s = solvers[i]->solve(p, budget - slack - spent);
+        more[i].spent = spent + more[i].s.setup_time + more[i].s.solve_time;
+      };
+      std::thread other;
+      if (count == 2 && settings_.cold_threads >= 2) other = std::thread(run, 1);
+      run(0);
+      if (other.joinable())
+        other.join();
+      else if (count == 2)
+        run(1);
+      const double before = spent;
+      for (size_t i = 0; i < count; ++i) {
+        spent = std::max(spent, more[i].spent);
+        judge(*solvers[i], more[i]);
+        if (more[i].error.empty() && (!won.error.empty() || more[i].s.t_opt < won.s.t_opt)) {
+          solver_.swap(*solvers[i]);
+          won = std::move(more[i]);
+          from = "guess " + std::to_string(k + i + 1) + " of " + std::to_string(seeds.size());
+        }
+      }
+      pair = spent - before;
+      k += count;
+      more_guesses += static_cast<int>(count);
+    }
+  }
+  cold_times_.push_back(spent);
   const OcpSolution& s = won.s;
   const std::string& error = won.error;
-  const std::string first_error =
-      home_wins || (tried_home && !first.error.empty() && !second.error.empty()) ? first.error : "";
   last_solve_ = s;
   // A goal planned from the robots in motion that ran out of its budget is tried again from
   // later on the plan in force, with twice the budget (map_replan_attempts times).
@@ -690,16 +737,13 @@ void Replanner::solve_new_goal() {
   }
   if (!error.empty()) {
     state_ = Status::FAILED;
-    status(state_, who + ": " + error +
-                       (first_error.empty() ? ""
-                                            : " (from a guess made at the robots' homes; "
-                                              "from their states: " +
-                                                  first_error + ")"));
+    status(state_, who + ": " + (tried_home ? failed : error) +
+                       (more_guesses > 0
+                            ? "; " + std::to_string(more_guesses) + " more guesses: none verified"
+                            : ""));
     return;
   }
-  if (home_wins && !first_error.empty())
-    report(who + ": planned from a guess made at the robots' homes (from their states: " +
-           first_error + ")");
+  if (!first.error.empty()) report(who + ": planned from " + from + " (" + failed + ")");
   const tandem::trajectory_t& msg = won.msg;
   solver_.accept();
   publish_plan(solver_.problem(), s, msg);

@@ -20,6 +20,10 @@ struct MultiStartOptions {
   double time_budget = 0.0;
   /// s of wall time for each solve (<= 0: no limit), within what is left of time_budget.
   double solve_time_limit = 0.0;
+  /// s (<= 0: no limit): a thread begins another start only when the starts so far and one
+  /// more as long as its last would end within it (the first start of each thread always runs;
+  /// the daemon's cold search, ReplannerSettings::cold_search_time).
+  double search_time = 0.0;
   /// rad or m: random seeds move every joint of the start or the home uniformly within +-spread.
   double spread = 0.5;
   /// Per start, the guess's inverse kinematics seed of every robot (OcpRobot::guess_seed; an

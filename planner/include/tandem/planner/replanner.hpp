@@ -114,6 +114,14 @@ struct ReplannerSettings {
   /// A new goal is solved from two guesses (the robots' states, their homes): at once on two
   /// threads (2), or the second only when the first fails (1). The better verified plan wins.
   int cold_threads = 2;
+  /// Then more guesses (multistart_seeds: random configurations around the states and the
+  /// homes), two at a time, while the goal's solves have taken less than cold_search_time (s;
+  /// and within the goal's budget), up to cold_starts guesses in all: from one guess Ipopt ends
+  /// in the optimum nearest it, and robot A's goals, a tenth of a second a pair, were 2-125 %
+  /// longer than the best of 8 guesses on a third of random goals. The panel's goals, a second a
+  /// pair, get none.
+  int cold_starts = 8;
+  double cold_search_time = 0.5;
   double settle_time = 1.0;       ///< s after a plan's end for the robots to reach the goal
   double status_period = 1.0;     ///< s of robot time between status messages when nothing happens
   int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
@@ -288,7 +296,8 @@ class Replanner {
   ReplannerSink& sink_;
   OcpSolver solver_;
   OcpSolver map_solver_;  ///< map replans, so that solver_ keeps the plan in force if one fails
-  OcpSolver spare_;       ///< a new goal's second guess, from the robots' homes
+  OcpSolver spare_;       ///< a new goal's second guess, from the robots' homes, and more
+  OcpSolver spare2_;      ///< a new goal's further guesses, two at a time
   std::vector<Measured> states_;
   std::vector<RobotClock> clocks_;
   Clock clock_;
