@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "tandem/planner/multistart.hpp"
 #include "tandem/planner/plan_message.hpp"
 #include "tandem/planner/replanner.hpp"
 #include "tandem/planner/scenario.hpp"
@@ -117,6 +118,38 @@ TEST_F(ReplannerRobotA, AGoalSentInMotionStartsOnThePlanInForce) {
     EXPECT_NEAR(next.robots.front().qd[0][static_cast<size_t>(j)],
                 old.qd[static_cast<size_t>(knot)][static_cast<size_t>(j)], 1e-6);
   }
+}
+
+// A new goal's cold search keeps the shortest verified plan of its guesses: the robots' states,
+// their homes, then multistart_seeds' random ones of the goal's id, the guesses solve_multistart
+// makes with that seed.
+TEST(ReplannerSearch, KeepsTheShortestPlanOfItsGuesses) {
+  const Scenario scenario = load_scenario(std::string(TANDEM_SOURCE_DIR) +
+                                          "/config/scenarios/robot_a_point_to_point.yaml");
+  const description::RobotDescription robot = test::robot("robot_a");
+  ReplannerSettings settings;
+  settings.ocp = replanning(scenario.settings);
+  settings.cold_search_time = settings.cold_time_limit;  // every guess, however loaded the machine
+  constexpr int64_t kGoal = 1;
+  OcpProblem problem = scenario.problem;
+  problem.robots[0].q0 = *robot.home;
+  problem.robots[0].qd0.setZero();
+  MultiStartOptions m;
+  m.starts = settings.cold_starts;
+  m.seed = static_cast<unsigned>(kGoal);
+  m.tolerances = VerificationTolerances{};
+  const MultiStartResult best = solve_multistart(problem, settings.ocp, m);
+  ASSERT_GE(best.best_start, 2) << "a random guess beats the states' and the homes'";
+
+  Recorder sink;
+  Replanner replanner({&robot}, settings, sink);
+  replanner.on_state(test::home_state(robot, 1'000'000));
+  replanner.on_goal(goal_message(problem, kGoal, 1'000'000));
+  replanner.update();
+  ASSERT_EQ(sink.plans.size(), 1u);
+  const double t_opt = sink.plans.front().robots.front().t.back();
+  EXPECT_NEAR(t_opt, best.best.t_opt, 1e-3 * t_opt);
+  EXPECT_LT(t_opt, best.starts[0].t_opt);
 }
 
 }  // namespace
