@@ -2,13 +2,14 @@
 # Installs what Tandem needs on Debian 12, idempotently: the Debian packages for building and
 # running, and a Python virtual environment in .venv: with --tools the packages of the tools in
 # tools/ (requirements-tools.txt: LCM's Python bindings, numpy, matplotlib, Pinocchio, PyYAML),
-# with --test those and the test-only ones (requirements-test.txt).
-# Usage: scripts/setup.sh [--tools | --test]
+# with --test those and the test-only ones (requirements-test.txt). --test and --fuzz add clang,
+# libFuzzer and the sanitizer runtimes (the fuzz preset, scripts/fuzz.sh); --fuzz makes no venv.
+# Usage: scripts/setup.sh [--tools | --test | --fuzz]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 mode=${1:-}
-if [[ $# -gt 1 || ! $mode =~ ^(|--tools|--test)$ ]]; then
-  echo "usage: scripts/setup.sh [--tools | --test]" >&2
+if [[ $# -gt 1 || ! $mode =~ ^(|--tools|--test|--fuzz)$ ]]; then
+  echo "usage: scripts/setup.sh [--tools | --test | --fuzz]" >&2
   exit 2
 fi
 
@@ -18,6 +19,10 @@ packages=(build-essential cmake ninja-build pkg-config git
   liboctomap-dev libdynamicedt3d-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-venv iproute2 util-linux clang-format)
+# clang's OpenMP (libomp) because SUNDIALS' CMake package asks for OpenMP.
+if [[ $mode =~ ^(--test|--fuzz)$ ]]; then
+  packages+=(clang libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -32,7 +37,7 @@ if ((${#missing[@]})); then
     "${missing[@]}" >/dev/null
 fi
 
-if [[ -n $mode ]]; then
+if [[ $mode =~ ^(--tools|--test)$ ]]; then
   venv="$root/.venv"
   stamp="$venv/.requirements"
   # The stamp holds the requirements installed: the tools' alone, or the tools' and the tests'. A

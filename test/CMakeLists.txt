@@ -22,6 +22,7 @@ add_subdirectory(config)
 add_subdirectory(tools)
 add_subdirectory(bench)
 add_subdirectory(apps)
+add_subdirectory(fuzz)
 
 # The code is formatted with the one .clang-format at the root.
 find_program(TANDEM_CLANG_FORMAT clang-format REQUIRED)
