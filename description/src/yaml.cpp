@@ -59,7 +59,12 @@ size_t YamlField::size() const {
 std::vector<std::string> YamlField::keys() const {
   if (!node_.IsMap()) fail("expected a map, got " + describe());
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) {
+    // A map, sequence or null as key ("? [a, b]", "~") would make yaml-cpp throw its own exception.
+    if (!kv.first.IsScalar())
+      fail("a key is " + YamlField(kv.first, file_, path_).describe() + ", expected a string");
+    out.push_back(kv.first.Scalar());
+  }
   return out;
 }
 

@@ -156,5 +156,30 @@ TEST(RobotYaml, SyntaxErrorAndMissingFile) {
   EXPECT_THROW(load_robot_description("/nonexistent/robot.yaml"), Error);
 }
 
+// Found by fuzzing (test/fuzz: scenario_yaml): a key that is a map, sequence or null made
+// yaml-cpp's conversion throw through every loader, and the programs abort.
+TEST(RobotYaml, AKeyThatIsNotAStringIsAnError) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("tandem_key_" + std::to_string(::getpid()) + ".yaml");
+  for (const auto& [text, what] :
+       {std::pair{"name: r\n? [a, b]\n: 1\n", "a sequence"},
+        std::pair{"name: r\n{x: 1}: 2\n", "a map"}, std::pair{"name: r\n~: 3\n", "nothing"}}) {
+    {
+      std::ofstream out(path);
+      out << text;
+    }
+    try {
+      load_robot_description(path.string());
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string() + ": field '<root>': a key is " + what +
+                                           ", expected a string"),
+                std::string::npos)
+          << e.what() << " for " << text;
+    }
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace tandem::description
