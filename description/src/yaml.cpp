@@ -1,6 +1,7 @@
 #include "tandem/description/yaml.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "tandem/dynamics/error.hpp"
@@ -11,6 +12,11 @@ YamlField::YamlField(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
 YamlField YamlField::load_file(const std::string& file) {
+  // A directory or device would make the stream throw std::ios_base::failure, or read forever.
+  std::error_code ec;
+  const auto status = std::filesystem::status(file, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw Error(file + ": not a regular file");
   try {
     return YamlField(YAML::LoadFile(file), file, "");
   } catch (const YAML::BadFile&) {

@@ -156,6 +156,21 @@ TEST(RobotYaml, SyntaxErrorAndMissingFile) {
   EXPECT_THROW(load_robot_description("/nonexistent/robot.yaml"), Error);
 }
 
+// Found by fuzzing (test/fuzz: planner_yaml, "robots: [.]"): a directory as the YAML file made
+// the stream throw std::ios_base::failure through every loader, and the programs abort.
+TEST(RobotYaml, ADirectoryOrDeviceIsNotAYamlFile) {
+  for (const std::string file :
+       {std::filesystem::temp_directory_path().string(), std::string("/dev/zero")}) {
+    try {
+      load_robot_description(file);
+      ADD_FAILURE() << file;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file + ": not a regular file"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 // Found by fuzzing (test/fuzz: scenario_yaml): a key that is a map, sequence or null made
 // yaml-cpp's conversion throw through every loader, and the programs abort.
 TEST(RobotYaml, AKeyThatIsNotAStringIsAnError) {
