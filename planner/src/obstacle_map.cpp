@@ -6,13 +6,14 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string_view>
 #include <tuple>
 
 #include "tandem/dynamics/error.hpp"
+#include "tandem/dynamics/read_file.hpp"
+#include "tandem/messaging/quote.hpp"
 
 namespace tandem::planner {
 namespace {
@@ -47,9 +48,8 @@ Header parse_header(std::string_view bytes, const std::string& where) {
   if (line.rfind("# Octomap OcTree binary file", 0) == 0)
     h.binary = true;
   else if (line.rfind("# Octomap OcTree file", 0) != 0)
-    throw Error(where + ": not an OctoMap file: the first line is '" +
-                std::string(line.substr(0, 60)) +
-                "', expected '# Octomap OcTree file' or '# Octomap OcTree binary file'");
+    throw Error(where + ": not an OctoMap file: the first line is " + messaging::quote(line, 60) +
+                ", expected '# Octomap OcTree file' or '# Octomap OcTree binary file'");
   bool has_id = false, has_size = false, has_res = false;
   while (true) {
     if (!next_line(line)) throw Error(where + ": header without a 'data' line");
@@ -67,7 +67,7 @@ Header parse_header(std::string_view bytes, const std::string& where) {
     } else if (token == "res") {
       has_res = static_cast<bool>(s >> h.resolution);
     } else {
-      throw Error(where + ": unknown header line '" + std::string(line.substr(0, 60)) + "'");
+      throw Error(where + ": unknown header line " + messaging::quote(line, 60));
     }
   }
   if (!has_id) throw Error(where + ": header without a tree id");
@@ -75,7 +75,8 @@ Header parse_header(std::string_view bytes, const std::string& where) {
   if (!has_res || !std::isfinite(h.resolution) || h.resolution < 1e-3 || h.resolution > 10.0)
     throw Error(where + ": header 'res' must be a resolution in [0.001, 10] m");
   if (h.id != "OcTree")
-    throw Error(where + ": tree id '" + h.id + "': only OcTree (occupancy) maps are supported");
+    throw Error(where + ": tree id " + messaging::quote(h.id) +
+                ": only OcTree (occupancy) maps are supported");
   h.data_offset = pos;
   return h;
 }
@@ -276,9 +277,13 @@ ObstacleMap::ObstacleMap(std::unique_ptr<octomap::OcTree> tree, const ObstacleMa
   if (!(options_.self_filter >= 0.0) || !std::isfinite(options_.floor))
     throw Error(source_ + ": the obstacle options' floor must be finite, self_filter >= 0");
   const double floor = options_.floor + 1e-9 * resolution_;
+  auto stopped = [&] {
+    if (options_.stop && options_.stop->load()) throw Error(source_ + ": the build was stopped");
+  };
   // Count first: a pruned node of 2^k voxels a side expands to 8^k of them.
   std::size_t count = 0;
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    stopped();
     if (!tree_->isNodeOccupied(*it) || it.getZ() + 0.5 * it.getSize() <= floor) continue;
     const std::size_t side = std::size_t{1} << (kTreeDepth - static_cast<int>(it.getDepth()));
     count += side * side * side;
@@ -303,6 +308,7 @@ ObstacleMap::ObstacleMap(std::unique_ptr<octomap::OcTree> tree, const ObstacleMa
     const int y0 = static_cast<int>(std::lround((it.getY() - half) / resolution_));
     const int z0 = static_cast<int>(std::lround((it.getZ() - half) / resolution_));
     for (int z = z0; z < z0 + side; ++z) {
+      stopped();
       if ((z + 1) * resolution_ <= floor) continue;
       for (int y = y0; y < y0 + side; ++y)
         for (int x = x0; x < x0 + side; ++x) {
@@ -426,26 +432,10 @@ void ObstacleMap::distance(const Eigen::Vector3d& p, double max_distance,
   }
 }
 
-namespace {
-
-std::string read_file(const std::string& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw Error(file + ": cannot open the obstacle map");
-  const std::streamoff size = in.tellg();
-  if (size < 0 || static_cast<std::size_t>(size) > kMaxMapBytes)
-    throw Error(file + ": obstacle map larger than " + std::to_string(kMaxMapBytes >> 20) + " MiB");
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  in.seekg(0);
-  if (!in.read(bytes.data(), size)) throw Error(file + ": cannot read the obstacle map");
-  return bytes;
-}
-
-}  // namespace
-
 std::shared_ptr<const ObstacleMap> load_obstacle_map(const std::string& file,
                                                      const ObstacleMapOptions& options,
                                                      const SelfFilter& filter) {
-  const std::string bytes = read_file(file);
+  const std::string bytes = read_regular_file(file, kMaxMapBytes, "obstacle map");
   Header header;
   auto tree = read_tree(bytes, file, header);
   return std::make_shared<const ObstacleMap>(std::move(tree), options, file, filter);
@@ -455,11 +445,11 @@ std::shared_ptr<const ObstacleMap> obstacle_map_from_message(const tandem::octom
                                                              const ObstacleMapOptions& options,
                                                              const SelfFilter& filter) {
   if (msg.frame != "world")
-    throw Error("octomap_t.frame: '" + msg.frame +
-                "', expected 'world' (maps are in world "
-                "coordinates)");
+    throw Error("octomap_t.frame: " + messaging::quote(msg.frame) +
+                ", expected 'world' (maps are in world coordinates)");
   if (msg.id != "OcTree")
-    throw Error("octomap_t.id: '" + msg.id + "': only OcTree (occupancy) maps are supported");
+    throw Error("octomap_t.id: " + messaging::quote(msg.id) +
+                ": only OcTree (occupancy) maps are supported");
   if (msg.binary != 0 && msg.binary != 1)
     throw Error("octomap_t.binary: " + std::to_string(msg.binary) + ", expected 0 or 1");
   if (msg.num_bytes < 0 || static_cast<std::size_t>(msg.num_bytes) != msg.data.size())

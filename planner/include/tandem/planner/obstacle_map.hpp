@@ -24,6 +24,7 @@
 // sphere-box distance. Finding the boxes near a sphere (screening) goes through buckets of
 // about 0.2 m, local too.
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -77,6 +78,9 @@ struct ObstacleMapOptions {
   std::size_t max_voxels = 20'000'000;
   /// Largest number of buckets (of about 0.2 m) the occupied voxels' bounding box may span.
   std::size_t max_buckets = 1u << 26;
+  /// Once set, a build throws tandem::Error ("stopped") at its next leaf (a stopping daemon
+  /// builds maps on a worker thread); null: never.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// The signed distance from a point to an obstacle, with its derivatives with respect to the
@@ -142,7 +146,8 @@ class ObstacleMap {
 };
 
 /// Reads a .bt (binary) or .ot (full) OctoMap file of an OcTree. Throws tandem::Error naming the
-/// file and what is wrong (unreadable, not an OcTree, corrupt data, beyond the options' limits).
+/// file and what is wrong (unreadable, not a regular file of at most 512 MiB, not an OcTree,
+/// corrupt data, beyond the options' limits).
 std::shared_ptr<const ObstacleMap> load_obstacle_map(const std::string& file,
                                                      const ObstacleMapOptions& options = {},
                                                      const SelfFilter& filter = {});
