@@ -40,7 +40,7 @@ export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1
 export LSAN_OPTIONS=suppressions=$root/test/sanitizer/lsan.supp
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 status=0
-printf '%-16s %10s %7s %7s %6s %8s  %s\n' harness execs cov ft corp findings seconds
+printf '%-16s %10s %7s %7s %7s %6s %8s  %s\n' harness execs exec/s cov ft corp findings seconds
 for h in "${harnesses[@]}"; do
   corpus=$build/corpus/$h findings=$build/findings/$h log=$build/findings/$h.log
   mkdir -p "$corpus" "$findings"
@@ -58,11 +58,11 @@ for h in "${harnesses[@]}"; do
     </dev/null >"$log" 2>&1 || true
   new=$(comm -13 <(echo "$before") <(find "$findings" -type f | sort))
   found=$(grep -c . <<<"$new" || true)
-  # The parent's last status line: "#EXECS: cov: C ft: F corp: N exec/s ..."
+  # The parent's last status line: "#EXECS: cov: C ft: F corp: N exec/s R ..."
   last=$(grep -E '^#[0-9]+: cov: ' "$log" | tail -1 || true)
-  read -r execs cov ft corp < <(sed -E 's/^#([0-9]+): cov: ([0-9]+) ft: ([0-9]+) corp: ([0-9]+).*/\1 \2 \3 \4/' <<<"${last:-#0: cov: 0 ft: 0 corp: 0}")
-  printf '%-16s %10s %7s %7s %6s %8s  %s\n' "$h" "$execs" "$cov" "$ft" "$corp" "$found" \
-    $((SECONDS - start))
+  read -r execs cov ft corp rate < <(sed -E 's/^#([0-9]+): cov: ([0-9]+) ft: ([0-9]+) corp: ([0-9]+) exec\/s:? ([0-9]+).*/\1 \2 \3 \4 \5/' <<<"${last:-#0: cov: 0 ft: 0 corp: 0 exec/s 0}")
+  printf '%-16s %10s %7s %7s %7s %6s %8s  %s\n' "$h" "$execs" "$rate" "$cov" "$ft" "$corp" \
+    "$found" $((SECONDS - start))
   if ((found)); then
     status=1
     sed 's/^/  /' <<<"$new"

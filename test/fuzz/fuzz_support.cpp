@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -42,6 +44,11 @@ std::string write_input(const std::string& relative, const std::uint8_t* data, s
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   if (!out.flush()) throw std::runtime_error("cannot write " + path.string());
   return path.string();
+}
+
+void note_refusal(const char* what) {
+  static const bool print = std::getenv("FUZZ_PRINT_ERRORS") != nullptr;
+  if (print) std::fprintf(stderr, "refused: %s\n", what);
 }
 
 }  // namespace tandem::fuzz

@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <tuple>
 #include <utility>
 
+#include "fuzz_support.hpp"
 #include "tandem/messaging/checked.hpp"
 
 namespace {
@@ -18,7 +20,11 @@ using Types = tandem::messaging::AllMessages<std::tuple>;
 template <class T>
 void decode_and_check(const std::uint8_t* data, int size) {
   T msg{};
-  if (!tandem::messaging::decode_checked(data, size, msg).empty()) return;
+  if (const std::string error = tandem::messaging::decode_checked(data, size, msg);
+      !error.empty()) {
+    tandem::fuzz::note_refusal(error.c_str());
+    return;
+  }
   const std::vector<std::uint8_t> again = tandem::messaging::encode_to_vector(msg);
   if (again.size() != static_cast<std::size_t>(size) ||
       std::memcmp(again.data(), data, again.size()) != 0)

@@ -1,7 +1,8 @@
 // Writes the harnesses' seed corpus from what the repository holds (run at build time):
 //   lcm/      every message of test/logs/*.lcm (the type by its fingerprint, by its channel for
 //             the bytes that are no message), the nested types taken out of the goals and plans,
-//             and octomap_t messages of the maps below; each prefixed by its type's byte
+//             each goal signed (signed_goal_t) and octomap_t messages of the maps below; each
+//             prefixed by its type's byte
 //   octomap/  config/maps/*.bt, the same trees in .ot (full) format, small trees of both formats
 //   urdf/, robot_yaml/, scenario_yaml/, planner_yaml/   the shipped files of config/ and test/data
 // Usage: make_seeds SOURCE_DIR OUT_DIR
@@ -21,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "tandem/messaging/auth.hpp"
 #include "tandem/messaging/checked.hpp"
 #include "tandem/planner/daemon.hpp"
 #include "tandem/planner/obstacle_map.hpp"
@@ -97,6 +99,8 @@ void add_parts(Corpus& lcm, const std::string& name, const Bytes& payload, int t
       }
     }
     for (const auto& grasp : goal.grasps) lcm.add_message(name + "-grasp", grasp);
+    const std::vector<std::uint8_t> key(32, 0x5a);
+    lcm.add_message(name + "-signed", tandem::messaging::sign_goal(goal, 1, key));
   } else if (type == type_byte<tandem::trajectory_t>()) {
     tandem::trajectory_t plan;
     if (tandem::messaging::decode_checked(payload.data(), static_cast<int>(payload.size()), plan)

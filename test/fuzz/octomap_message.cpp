@@ -7,8 +7,10 @@
 #include <string>
 #include <string_view>
 
+#include "fuzz_support.hpp"
 #include "octomap_check.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/replanner.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   tandem::octomap_t msg{};
@@ -26,8 +28,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   filter.balls.push_back({Eigen::Vector3d(0.5, 0.0, 1.0), 0.3});
   try {
     tandem::fuzz::check_obstacle_map(*tandem::planner::obstacle_map_from_message(
-        msg, tandem::planner::ObstacleMapOptions{}, filter));
-  } catch (const tandem::Error&) {
+        msg, tandem::planner::ReplannerSettings{}.maps, filter));
+  } catch (const tandem::Error& e) {
+    tandem::fuzz::note_refusal(e.what());
   }
   return 0;
 }

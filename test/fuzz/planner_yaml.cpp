@@ -10,7 +10,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     tandem::planner::load_planner_config(
         tandem::fuzz::write_input("planner/input.yaml", data, size));
-  } catch (const tandem::Error&) {
+  } catch (const tandem::Error& e) {
+    tandem::fuzz::note_refusal(e.what());
   }
   return 0;
 }

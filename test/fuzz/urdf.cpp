@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "fuzz_support.hpp"
 #include "tandem/dynamics/aba.hpp"
 #include "tandem/dynamics/error.hpp"
 #include "tandem/dynamics/kinematics.hpp"
@@ -16,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     model = tandem::dynamics::build_model_from_urdf_string(
         std::string(reinterpret_cast<const char*>(data), size), "input.urdf");
-  } catch (const tandem::Error&) {
+  } catch (const tandem::Error& e) {
+    tandem::fuzz::note_refusal(e.what());
     return 0;
   }
   using namespace tandem::dynamics;
