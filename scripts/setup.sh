@@ -2,8 +2,9 @@
 # Installs what Tandem needs on Debian 12, idempotently: the Debian packages for building and
 # running, and a Python virtual environment in .venv: with --tools the packages of the tools in
 # tools/ (requirements-tools.txt: LCM's Python bindings, numpy, matplotlib, Pinocchio, PyYAML),
-# with --test those and the test-only ones (requirements-test.txt). --test and --fuzz add clang,
-# libFuzzer and the sanitizer runtimes (the fuzz preset, scripts/fuzz.sh); --fuzz makes no venv.
+# with --test those and the test-only ones (requirements-test.txt). --fuzz adds clang, libFuzzer
+# and clang's sanitizer runtimes (the fuzz preset, scripts/fuzz.sh) and makes no venv; gcc's ASan,
+# UBSan and TSan runtimes (the debug and tsan presets) come with build-essential.
 # Usage: scripts/setup.sh [--tools | --test | --fuzz]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,7 +21,7 @@ packages=(build-essential cmake ninja-build pkg-config git
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-venv iproute2 util-linux clang-format)
 # clang's OpenMP (libomp) because SUNDIALS' CMake package asks for OpenMP.
-if [[ $mode =~ ^(--test|--fuzz)$ ]]; then
+if [[ $mode == --fuzz ]]; then
   packages+=(clang libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev)
 fi
 
