@@ -44,12 +44,14 @@ constexpr std::uint8_t type_byte() {
 class Corpus {
  public:
   explicit Corpus(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
+  // Numbered: the parts of one message (its robots, waypoints, poses) share a name.
   void add(const std::string& name, const Bytes& bytes) {
     if (!seen_.insert(bytes).second) return;
-    std::ofstream out(dir_ / name, std::ios::binary);
+    const fs::path file = dir_ / (std::to_string(seen_.size()) + "-" + name);
+    std::ofstream out(file, std::ios::binary);
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw std::runtime_error("cannot write " + (dir_ / name).string());
+    if (!out) throw std::runtime_error("cannot write " + file.string());
   }
   template <class T>
   void add_message(const std::string& name, const T& msg) {
