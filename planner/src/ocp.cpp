@@ -2188,6 +2188,9 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
       solution.message = why + " (" + solution.message + ")";
     }
   }
+  // From the first Ipopt run to here: refinement, verification and the reachability check too.
+  solution.solve_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return solution;
 }
 

@@ -642,10 +642,18 @@ void Replanner::solve_new_goal() {
   };
   Attempt first, second;
   const double slack = start_utime >= 0 ? kLatency : 0.0;
+  // The wall time since the solves began, what the robots' clock ran on meanwhile: a plan is
+  // published when every guess is done (the home guess's, done in 0.2 s and started 0.2 s later
+  // while the other ran 5 s, had its start 4.9 s in the past and sent the simulated robot
+  // through itself at 24 rad/s).
+  const auto began = std::chrono::steady_clock::now();
+  const auto wall = [began] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  };
   const auto judge = [&](OcpSolver& solver, Attempt& a) {
     // The robots kept their clock running while it solved: the plan starts when it can arrive
     // (on the plan in force: at the knot it was solved for, which the budget kept it ahead of).
-    const int64_t arrival = now_ + static_cast<int64_t>(std::llround((a.spent + kLatency) * 1e6));
+    const int64_t arrival = now_ + static_cast<int64_t>(std::llround((wall() + kLatency) * 1e6));
     const int64_t start = start_utime >= 0 ? start_utime : std::max(arrival, earliest);
     if (a.s.status == OcpStatus::kSolved && arrival > start)
       a.error = "solved too late for the robots in motion";
@@ -658,10 +666,10 @@ void Replanner::solve_new_goal() {
   if (parallel)
     home_thread = std::thread([&] {
       second.s = spare_.solve(from_home, budget - slack);
-      second.spent = second.s.setup_time + second.s.solve_time;
+      second.spent = wall();
     });
   first.s = solver_.solve(problem, budget - slack);
-  first.spent = first.s.setup_time + first.s.solve_time;
+  first.spent = wall();
   if (parallel) home_thread.join();
   judge(solver_, first);
   const bool stopping = stop_ && *stop_;
@@ -669,7 +677,7 @@ void Replanner::solve_new_goal() {
   if (!parallel && seeded && !first.error.empty() && first.s.status != OcpStatus::kInvalidStart &&
       first.spent < budget && !stopping) {
     second.s = spare_.solve(from_home, budget - first.spent - slack);
-    second.spent = first.spent + second.s.setup_time + second.s.solve_time;
+    second.spent = wall();
     tried_home = true;
   }
   if (tried_home) judge(spare_, second);
@@ -699,7 +707,7 @@ void Replanner::solve_new_goal() {
         OcpProblem p = problem;
         for (size_t r = 0; r < p.robots.size(); ++r) p.robots[r].guess_seed = seeds[k + i][r];
         more[i].s = solvers[i]->solve(p, budget - slack - spent);
-        more[i].spent = spent + more[i].s.setup_time + more[i].s.solve_time;
+        more[i].spent = wall();
       };
       std::thread other;
       if (count == 2 && settings_.cold_threads >= 2) other = std::thread(run, 1);
@@ -723,6 +731,8 @@ void Replanner::solve_new_goal() {
       more_guesses += static_cast<int>(count);
     }
   }
+  // The plan kept is published now: its start from the time the search took in all.
+  if (won.error.empty()) judge(solver_, won);
   cold_times_.push_back(spent);
   const OcpSolution& s = won.s;
   const std::string& error = won.error;

@@ -174,6 +174,13 @@ struct Running {
       if (m.message.find(fragment) != std::string::npos) return true;
     return false;
   }
+  /// Statuses whose message begins with `prefix`.
+  size_t count(const std::string& prefix) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    size_t n = 0;
+    for (const auto& m : statuses) n += m.message.rfind(prefix, 0) == 0;
+    return n;
+  }
 };
 
 // ---- oversized fields ----
@@ -628,7 +635,8 @@ TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
     return s;
   };
   // A goal of five waypoints, whose plan runs for seconds; once it runs, a slow map: 2^20 single
-  // voxels (the limit), far from the robot.
+  // voxels (the limit), far from the robot. The loop goes on meanwhile: re-solved plans, or on a
+  // machine too loaded for the re-solve's deadline, re-solves that keep the plan in force.
   bool goal_sent = false, map_sent = false;
   size_t plans_at_map = 0, plans_at_build = 0;
   const long rss_before = resident_kb();
@@ -641,19 +649,19 @@ TEST(DaemonAbuse, AMapBombIsRefusedAndBigMapsBuildBesideTheLoop) {
       goal_sent = true;
     }
     if (!map_sent && r.plan_count() >= 3) {
-      plans_at_map = r.plan_count();
+      plans_at_map = r.plan_count() + r.count("re-solve");
       r.send(PlannerChannels{}.octomap, specks(7, u));
       map_sent = true;
     }
     rss_peak = std::max(rss_peak, resident_kb());
     if (map_sent && (r.said("map: ") || r.said("map refused"))) {
-      plans_at_build = r.plan_count();
+      plans_at_build = r.plan_count() + r.count("re-solve");
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   r.finish();
-  std::printf("a map of 2^20 single voxels built beside %zu re-solved plans; RSS peak +%ld kB\n",
+  std::printf("a map of 2^20 single voxels built beside %zu re-solves; RSS peak +%ld kB\n",
               plans_at_build - plans_at_map, rss_peak - rss_before);
   for (const auto& m : r.statuses)
     if (m.message.rfind("map", 0) == 0) std::printf("  %s\n", m.message.c_str());

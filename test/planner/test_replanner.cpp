@@ -2,6 +2,7 @@
 // robots move is planned from where they will be on the plan in force when its solve is done.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -145,8 +146,14 @@ TEST(ReplannerSearch, KeepsTheShortestPlanOfItsGuesses) {
   Replanner replanner({&robot}, settings, sink);
   replanner.on_state(test::home_state(robot, 1'000'000));
   replanner.on_goal(goal_message(problem, kGoal, 1'000'000));
+  const auto began = std::chrono::steady_clock::now();
   replanner.update();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   ASSERT_EQ(sink.plans.size(), 1u);
+  // Published when the search is done, the plan starts after all of it (the robots' clock ran
+  // on meanwhile), whichever guess it came from.
+  EXPECT_GE(sink.plans.front().start_utime, 1'000'000 + static_cast<int64_t>((took - 0.005) * 1e6));
   const double t_opt = sink.plans.front().robots.front().t.back();
   EXPECT_NEAR(t_opt, best.best.t_opt, 1e-3 * t_opt);
   EXPECT_LT(t_opt, best.starts[0].t_opt);
