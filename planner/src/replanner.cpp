@@ -308,6 +308,8 @@ void Replanner::on_state(const tandem::robot_state_t& msg, std::optional<int64_t
       (back ? "its clock jumped back by " + str(-jump) + " s (a restart?)"
             : "its clock taken again (" + str(jump) + " s after its last state)") +
       ", after " + std::to_string(settings_.clock_jump_states) + " consistent states";
+  // A plan of the old clock is no plan in force: a goal is planned from the states.
+  if (back) plan_ = OcpSolution();
   if (back && state_ == Status::EXECUTING) {
     state_ = Status::FAILED;
     map_attempts_ = 0;
@@ -556,6 +558,12 @@ void Replanner::update() {
 }
 
 void Replanner::solve_new_goal() {
+  // The plan in force (a re-solve's starts a knot ahead) has not begun for every robot's newest
+  // state: that state cannot be read against it, and a goal planned from it, seconds of solve
+  // later, would start where the robots no longer are (a cooperative goal sent mid-motion: the
+  // panel's robots jumped back at 36 rad/s, 0.2 m off their grasp). Again at the next state;
+  // no re-solve publishes a later plan meanwhile.
+  if (plan_.times.size() > 0 && !states_in_plan()) return;
   pending_ = false;
   OcpProblem problem = goal_;
   problem.obstacles = map_;

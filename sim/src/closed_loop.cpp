@@ -104,11 +104,12 @@ ClosedLoopResult run_closed_loop(const planner::Scenario& scenario,
   int64_t goal_id = 0;
   bool goal_due = false;
   bool last_outcome = false;  ///< the outcome of the last goal is in
-  double planned_at = -1.0;   ///< s of simulated time of the current goal's first plan
+  double planned_at = -1.0;   ///< s of simulated time when the current goal's first plan starts
   messaging::CheckedSubscriber<tandem::trajectory_t> plans(
       lcm, planner::PlannerChannels{}.trajectory,
       [&](const tandem::trajectory_t& msg, const std::string&) {
-        if (msg.goal_id == goal_id && planned_at < 0.0) planned_at = robots.time();
+        if (msg.goal_id == goal_id && planned_at < 0.0)
+          planned_at = 1e-6 * static_cast<double>(msg.start_utime - options.robots.start_utime);
         if (result.plans++ == 0)
           result.first_plan_wall = std::chrono::duration<double>(Clock::now() - goal_sent).count();
         result.largest_message = std::max(

@@ -26,8 +26,9 @@ struct ClosedLoopOptions {
   /// Goals sent one after the other, each when the one before is reached: odd ones the
   /// scenario's targets, even ones back to the start (a soak run).
   int goals = 1;
-  /// >= 0: each goal after the first is sent this long (s of simulated time) after the first
-  /// plan of the one before, preempting it while the robots move; < 0: when it is reached.
+  /// >= 0: each goal after the first is sent this long (s of simulated time) after the start of
+  /// the first plan of the one before, preempting it while the robots move; < 0: when it is
+  /// reached.
   double preempt_after = -1.0;
   double timeout = 30.0;  ///< s of simulated time
   /// After a goal that FAILED, the next one is sent (a soak run counts failures); else the run
