@@ -152,8 +152,8 @@ TEST(ReplannerSearch, KeepsTheShortestPlanOfItsGuesses) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   ASSERT_EQ(sink.plans.size(), 1u);
   // Published when the search is done, the plan starts after all of it (the robots' clock ran
-  // on meanwhile), whichever guess it came from.
-  EXPECT_GE(sink.plans.front().start_utime, 1'000'000 + static_cast<int64_t>((took - 0.005) * 1e6));
+  // on meanwhile), whichever guess it came from, less what publishing took (15 ms under ASan).
+  EXPECT_GE(sink.plans.front().start_utime, 1'000'000 + static_cast<int64_t>((took - 0.05) * 1e6));
   const double t_opt = sink.plans.front().robots.front().t.back();
   EXPECT_NEAR(t_opt, best.best.t_opt, 1e-3 * t_opt);
   EXPECT_LT(t_opt, best.starts[0].t_opt);
