@@ -27,8 +27,6 @@ using messaging::quote;
 
 // s from a plan's publication to its arrival at the robots, allowed for in its start time.
 constexpr double kLatency = 0.01;
-// rad or m: a further guess moves every joint of the start or the home within +-kSeedSpread.
-constexpr double kSeedSpread = 0.5;
 // us: utimes beyond are refused (sums of times cannot overflow; a double holds them exactly).
 constexpr int64_t kMaxUtime = int64_t{1} << 53;
 // s: receipt times of one clock's states scatter this much on a loaded machine.
@@ -703,8 +701,9 @@ void Replanner::solve_new_goal() {
   // More guesses while the search has time, the shortest verified plan kept on solver_.
   double spent = std::max(first.spent, second.spent);
   if (first.s.status != OcpStatus::kInvalidStart && settings_.cold_starts > 2) {
-    const std::vector<std::vector<Eigen::VectorXd>> seeds = multistart_seeds(
-        problem, settings_.cold_starts, static_cast<unsigned>(goal_id_), kSeedSpread);
+    const std::vector<std::vector<Eigen::VectorXd>> seeds =
+        multistart_seeds(problem, settings_.cold_starts, static_cast<unsigned>(goal_id_),
+                         MultiStartOptions{}.spread);
     const double search = std::min(settings_.cold_search_time, budget - slack);
     double pair = spent;  // s, what the last pair took
     for (size_t k = 2; k < seeds.size() && spent + pair <= search && !(stop_ && *stop_);) {
