@@ -19,7 +19,7 @@ packages=(build-essential cmake ninja-build pkg-config git
   coinor-libipopt-dev libopenblas-dev libsundials-dev liblcm-dev liblcm-bin libglib2.0-dev
   liboctomap-dev libdynamicedt3d-dev libyaml-cpp-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-venv iproute2 util-linux clang-format)
+  python3 python3-venv python3-yaml iproute2 util-linux clang-format)
 # clang's OpenMP (libomp) because SUNDIALS' CMake package asks for OpenMP.
 if [[ $mode == --fuzz ]]; then
   packages+=(clang libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev)

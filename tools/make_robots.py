@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate the Tandem robot models from the robot spec (/work/shared/robots.md).
+"""Generate the Tandem robot models from the robot spec (config/robots/spec/robots.yaml).
 
 Writes, deterministically:
   config/robots/robot_a.urdf   robot A: platform + telescopic lift + UR5e-like arm (10 DOF)
@@ -11,7 +11,9 @@ Usage:
   python3 tools/make_robots.py            rewrite the four files
   python3 tools/make_robots.py --check    exit 1 if a committed file differs from the output
 
-Standard library only (no numpy needed), Python 3.8+.
+Python 3.8+ with PyYAML (Debian's python3-yaml, or the .venv of scripts/setup.sh).
+The spec holds the robots' numbers; this script holds the conventions below, the names of
+joints and links, and how the collision spheres are laid out.
 
 Kinematic convention (so that URDF forward kinematics equals the standard DH product
   T = prod_i Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i),   theta_i = q_i
@@ -27,113 +29,150 @@ Tz(d_i) Tx(a_i) Rx(alpha_i) * p.
 import argparse
 import math
 import os
+import re
 import sys
+
+import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT_DIR = os.path.join(ROOT, "config", "robots")
+SPEC = os.path.join(OUT_DIR, "spec", "robots.yaml")
 PI = math.pi
 
 # ----------------------------------------------------------------------------------------
-# Spec values (robots.md)
+# The spec (config/robots/spec/robots.yaml)
 # ----------------------------------------------------------------------------------------
-PLATFORM = {
-    "body_size": (0.80, 0.60, 0.40),  # length (x), width (y), height (z)
-    "body_bottom": 0.10,  # box bottom above the floor; base_link origin is on the floor
-    "body_mass": 80.0,
-    "wheel_radius": 0.10,
-    "wheel_width": 0.08,  # our choice
-    "wheel_mass": 2.0,  # our choice, in addition to the 80 kg body
-    # wheel centres in base_link (our choice): under the body corners, in wheel wells
-    "wheels": {
-        "wheel_fl": (0.28, 0.24),
-        "wheel_fr": (0.28, -0.24),
-        "wheel_rl": (-0.28, 0.24),
-        "wheel_rr": (-0.28, -0.24),
-    },
-    "xy_limit": 10.0,
-    "yaw_limit": 2.0 * PI,
-    "velocity": 1.0,  # m/s for x, y; rad/s for yaw
-    "effort_xy": 1000.0,  # N, our choice (robots.md gives none)
-    "effort_yaw": 500.0,  # N m, our choice
-    "acceleration": 1.0,  # m/s^2, rad/s^2 (robot YAML)
-}
-
-LIFT = {
-    "origin": (0.20, 0.0, 0.50),
-    "range": (0.0, 0.60),
-    "velocity": 0.30,
-    "effort": 1000.0,
-    "mass": 10.0,
-    "column_radius": 0.07,  # our choice
-    "column_length": 0.60,  # = full stroke, hangs below the carriage (lift_link frame)
-    "acceleration": 1.0,
-}
-
+PLATFORM_JOINTS = ["base_x", "base_y", "base_yaw"]
 ARM_JOINTS = ["shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3"]
 ARM_LINKS = ["shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link",
              "wrist_2_link", "wrist_3_link"]
-ALPHA = [PI / 2, 0.0, 0.0, PI / 2, -PI / 2, 0.0]
 
-UR5E = {
-    "label": "UR5e",
-    "d": [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996],
-    "a": [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0],
-    "alpha": ALPHA,
-    "mass": [3.761, 8.058, 2.846, 1.37, 1.3, 0.365],
-    # centre of mass of link i in DH frame i (Universal Robots, published UR5e values)
-    "com": [(0.0, -0.02561, 0.00193), (0.2125, 0.0, 0.11336), (0.15, 0.0, 0.0265),
-            (0.0, -0.0018, 0.01634), (0.0, 0.0018, 0.01634), (0.0, 0.0, -0.001159)],
-    "velocity": [3.14] * 6,
-    "effort": [150.0, 150.0, 150.0, 28.0, 28.0, 28.0],
-    "acceleration": 10.0,
-    "radius": 0.06,  # links 1-3 (shoulder, upper arm, forearm) cylinder radius
-    "wrist_radius": 0.045,  # links 4-6
-    "upper_offset": 0.138,  # upper-arm tube offset along the joint-2 axis (UR shoulder offset)
-    "fore_offset": 0.007,  # forearm tube offset along the joint-3 axis (0.138 - 0.131)
-}
 
-UR3E = {
-    "label": "UR3e",
-    "d": [0.15185, 0.0, 0.0, 0.13105, 0.08535, 0.0921],
-    "a": [0.0, -0.24355, -0.2132, 0.0, 0.0, 0.0],
-    "alpha": ALPHA,
-    "mass": [1.98, 3.4445, 1.437, 0.871, 0.805, 0.261],
-    # centre of mass of link i in DH frame i (Universal Robots, published UR3e values)
-    "com": [(0.0, -0.02, 0.0), (0.13, 0.0, 0.1157), (0.05, 0.0, 0.0238),
-            (0.0, 0.0, 0.01), (0.0, 0.0, 0.01), (0.0, 0.0, -0.02)],
-    "velocity": [3.14, 3.14, 3.14, 6.28, 6.28, 6.28],
-    "effort": [56.0, 56.0, 28.0, 12.0, 12.0, 12.0],
-    "acceleration": 15.0,
-    "radius": 0.045,
-    "wrist_radius": 0.035,
-    "upper_offset": 0.120,
-    "fore_offset": 0.027,  # 0.120 - 0.093
-}
+class SpecError(Exception):
+    pass
 
-TOOL_LENGTH = 0.10
-PLATFORM_SPHERE_DEPTH = 0.25  # platform sphere centres below the body top face (m)
-UPPER_ARM_START = 0.15  # the shoulder sphere covers this fraction of the upper-arm tube  # TCP 0.10 m beyond the flange along flange z
-ARM_LIMIT = 2.0 * PI
 
-# Robot B arm mounts: platform top, rolled outward by 45 deg about the platform x axis.
-# "Outward": the arm base z axis tilts away from the platform centreline (the x axis), so
-# the left arm (y = +0.20) gets roll -45 deg (Rx(-45) z = (0, +0.707, 0.707): towards +y),
-# the right arm (y = -0.20) gets roll +45 deg (z tilts towards -y).
-B_MOUNTS = {
-    "left": ((0.15, 0.20, 0.50), -PI / 4),
-    "right": ((0.15, -0.20, 0.50), PI / 4),
-}
+class Spec:
+    """The spec file's fields by dotted path; SpecError names the path of a missing or
+    malformed one."""
 
-# Home poses (also the collision check configuration of the test; q = 0 is not usable: it
-# stretches the arms horizontally backwards through the platform's enclosing spheres).
-HOME_A = {"base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0, "lift": 0.30,
-          "shoulder_pan": PI, "shoulder_lift": -PI / 2, "elbow": PI / 2,
-          "wrist_1": -PI / 2, "wrist_2": -PI / 2, "wrist_3": 0.0}
-# Robot B home is mirror-symmetric about the platform xz plane (UR arms are not mirror
-# images of each other, so the two arms use different IK branches): upper arms along the
-# tilted base z, forearms forward, TCPs at (0.555, +-0.327, 0.812) pointing forward (+x).
-HOME_B_ARM = {"left": [0.0, -PI / 2, -PI / 2, PI, -PI / 2, 0.0],
-              "right": [PI, -PI / 2, PI / 2, 0.0, PI / 2, 0.0]}
+    def __init__(self, path):
+        with open(path, encoding="utf-8") as f:
+            self.root = yaml.safe_load(f)
+
+    def field(self, path):
+        node = self.root
+        for key in path.split("."):
+            if not isinstance(node, dict) or key not in node:
+                raise SpecError("field '%s' missing" % path)
+            node = node[key]
+        return node
+
+    def seq(self, path, n, value=None):
+        value = self.field(path) if value is None else value
+        if not isinstance(value, list) or len(value) != n:
+            raise SpecError("field '%s': expected a sequence of %d, got %r" % (path, n, value))
+        return value
+
+    def num(self, path, value=None):
+        """A finite number, or an angle written as a multiple of pi (pi, 2pi, pi/2, -pi/4)."""
+        value = self.field(path) if value is None else value
+        if isinstance(value, str):
+            m = re.fullmatch(r"(-?)(\d*)pi(?:/(\d+))?", value.strip())
+            if not m:
+                raise SpecError("field '%s': expected a number or a multiple of pi, got %r"
+                                % (path, value))
+            x = float(m.group(2)) * PI if m.group(2) else PI
+            x = x / int(m.group(3)) if m.group(3) else x
+            return -x if m.group(1) else x
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not math.isfinite(value):
+            raise SpecError("field '%s': expected a finite number, got %r" % (path, value))
+        return float(value)
+
+    def nums(self, path, n, value=None):
+        value = self.seq(path, n, value)
+        return [self.num("%s[%d]" % (path, i), v) for i, v in enumerate(value)]
+
+
+def arm_type(spec, robot):
+    p = robot + ".arm."
+    return {
+        "label": str(spec.field(p + "label")),
+        "d": spec.nums(p + "dh.d", 6),
+        "a": spec.nums(p + "dh.a", 6),
+        "alpha": spec.nums(p + "dh.alpha", 6),
+        "mass": spec.nums(p + "masses", 6),
+        "com": [tuple(spec.nums("%scentres_of_mass[%d]" % (p, i), 3, c))
+                for i, c in enumerate(spec.seq(p + "centres_of_mass", 6))],
+        "position_limit": spec.num(p + "position_limit"),
+        "velocity": spec.nums(p + "velocity", 6),
+        "effort": spec.nums(p + "effort", 6),
+        "acceleration": spec.num(p + "acceleration"),
+        "radius": spec.num(p + "geometry.radius"),
+        "wrist_radius": spec.num(p + "geometry.wrist_radius"),
+        "upper_offset": spec.num(p + "geometry.upper_offset"),
+        "fore_offset": spec.num(p + "geometry.fore_offset"),
+    }
+
+
+def load_spec(path):
+    """The generator's tables, from the spec file."""
+    spec = Spec(path)
+    wheels = {}
+    for i, w in enumerate(spec.field("platform.wheels.centres")):
+        where = "platform.wheels.centres[%d]" % i
+        if not isinstance(w, dict) or "name" not in w:
+            raise SpecError("field '%s.name' missing" % where)
+        wheels[str(w["name"])] = tuple(spec.nums(where + ".xy", 2, w.get("xy")))
+    platform = {
+        "body_size": tuple(spec.nums("platform.body.size", 3)),
+        "body_bottom": spec.num("platform.body.bottom"),  # the origin is on the floor
+        "body_mass": spec.num("platform.body.mass"),
+        "wheel_radius": spec.num("platform.wheels.radius"),
+        "wheel_width": spec.num("platform.wheels.width"),
+        "wheel_mass": spec.num("platform.wheels.mass"),  # each, extra to the body
+        "wheels": wheels,
+        "xy_limit": spec.num("platform.joints.xy_limit"),
+        "yaw_limit": spec.num("platform.joints.yaw_limit"),
+        "velocity": spec.num("platform.joints.velocity"),  # m/s for x, y; rad/s for yaw
+        "effort_xy": spec.num("platform.joints.effort_xy"),
+        "effort_yaw": spec.num("platform.joints.effort_yaw"),
+        "acceleration": spec.num("platform.joints.acceleration"),  # robot YAML
+    }
+    lift = {k: spec.num("robot_a.lift." + k) for k in
+            ("velocity", "effort", "mass", "column_radius", "column_length", "acceleration")}
+    lift["origin"] = tuple(spec.nums("robot_a.lift.origin", 3))
+    lift["range"] = tuple(spec.nums("robot_a.lift.range", 2))
+    sides = ("left", "right")
+    return {
+        "PLATFORM": platform,
+        "LIFT": lift,
+        "UR5E": arm_type(spec, "robot_a"),
+        "UR3E": arm_type(spec, "robot_b"),
+        "TOOL_LENGTH": spec.num("tool.length"),
+        "PLATFORM_SPHERE_DEPTH": spec.num("collision.platform_sphere_depth"),
+        "UPPER_ARM_START": spec.num("collision.upper_arm_start"),
+        "B_MOUNTS": {s: (tuple(spec.nums("robot_b.mounts.%s.xyz" % s, 3)),
+                         spec.num("robot_b.mounts.%s.roll" % s)) for s in sides},
+        "HOME_A": {j: spec.num("robot_a.home." + j)
+                   for j in PLATFORM_JOINTS + ["lift"] + ARM_JOINTS},
+        "HOME_B": {j: spec.num("robot_b.home." + j) for j in PLATFORM_JOINTS},
+        "HOME_B_ARM": {s: spec.nums("robot_b.home." + s, 6) for s in sides},
+    }
+
+
+try:
+    _TABLES = load_spec(SPEC)
+except (OSError, yaml.YAMLError, SpecError) as e:
+    print("make_robots.py: %s: %s" % (os.path.relpath(SPEC, ROOT), e), file=sys.stderr)
+    sys.exit(2)
+PLATFORM, LIFT, UR5E, UR3E = (_TABLES[k] for k in ("PLATFORM", "LIFT", "UR5E", "UR3E"))
+TOOL_LENGTH = _TABLES["TOOL_LENGTH"]
+PLATFORM_SPHERE_DEPTH = _TABLES["PLATFORM_SPHERE_DEPTH"]  # below the body's top face
+UPPER_ARM_START = _TABLES["UPPER_ARM_START"]  # of the upper-arm tube, in the shoulder sphere
+B_MOUNTS = _TABLES["B_MOUNTS"]  # robot B's arm bases: (xyz, roll about the platform x axis)
+HOME_A, HOME_B, HOME_B_ARM = _TABLES["HOME_A"], _TABLES["HOME_B"], _TABLES["HOME_B_ARM"]
 
 
 # ----------------------------------------------------------------------------------------
@@ -360,7 +399,8 @@ def add_arm(u, arm, parent, prefix, flange, tool, material):
             xyz, rpy = (a[i - 1], 0, d[i - 1]), (al[i - 1], 0, 0)
         link = prefix + ARM_LINKS[i]
         u.joint(prefix + ARM_JOINTS[i], "revolute", prev, link, xyz=xyz, rpy=rpy, axis=(0, 0, 1),
-                limit=(-ARM_LIMIT, ARM_LIMIT, arm["velocity"][i], arm["effort"][i]))
+                limit=(-arm["position_limit"], arm["position_limit"], arm["velocity"][i],
+                       arm["effort"][i]))
         m, com, inertia = arm_link_inertial(arm, i)
         u.link(link, m, com, inertia, arm_link_prims(arm, i), material)
         prev = link
@@ -382,12 +422,12 @@ def build_robot_a():
     p, l = PLATFORM, LIFT
     header = [
         "Robot A of Tandem: omnidirectional platform + telescopic lift + UR5e-like arm, 10 DOF.",
-        "GENERATED by tools/make_robots.py from /work/shared/robots.md; do not edit by hand,",
-        "change the script and run `python3 tools/make_robots.py`.",
+        "GENERATED by tools/make_robots.py from config/robots/spec/robots.yaml; do not edit by",
+        "hand, change the spec or the script and run `python3 tools/make_robots.py`.",
         "",
         "Joints: base_x, base_y (prismatic), base_yaw (revolute), lift (prismatic along",
         "base_link z), shoulder_pan ... wrist_3 (revolute, standard UR5e DH). TCP: tool0_a.",
-        "Choices not in robots.md: platform efforts %s N (x, y), %s N m (yaw); four wheels of"
+        "Choices of note: platform efforts %s N (x, y), %s N m (yaw); four wheels of"
         % (fmt(p["effort_xy"]), fmt(p["effort_yaw"])),
         "%s kg each in addition to the %s kg body (platform total %s kg); lift column: the"
         % (fmt(p["wheel_mass"]), fmt(p["body_mass"]), fmt(p["body_mass"] + 4 * p["wheel_mass"])),
@@ -416,8 +456,8 @@ def build_robot_b():
     p = PLATFORM
     header = [
         "Robot B of Tandem: omnidirectional platform + two UR3e-like arms at 45 deg, 15 DOF.",
-        "GENERATED by tools/make_robots.py from /work/shared/robots.md; do not edit by hand,",
-        "change the script and run `python3 tools/make_robots.py`.",
+        "GENERATED by tools/make_robots.py from config/robots/spec/robots.yaml; do not edit by",
+        "hand, change the spec or the script and run `python3 tools/make_robots.py`.",
         "",
         "Joints: base_x, base_y (prismatic), base_yaw (revolute), left_shoulder_pan ...",
         "left_wrist_3, right_shoulder_pan ... right_wrist_3 (revolute, standard UR3e DH).",
@@ -427,7 +467,7 @@ def build_robot_b():
         "base z axis tilts away from the platform centreline, i.e. left (y=+0.20) roll -45 deg",
         "(its z axis = (0, +0.707, +0.707)), right (y=-0.20) roll +45 deg (z = (0, -0.707,",
         "+0.707)). Arm base x axis = platform x axis.",
-        "Choices not in robots.md: platform efforts %s N (x, y), %s N m (yaw); four wheels of"
+        "Choices of note: platform efforts %s N (x, y), %s N m (yaw); four wheels of"
         % (fmt(p["effort_xy"]), fmt(p["effort_yaw"])),
         "%s kg each in addition to the %s kg body (platform total %s kg); massless arm base"
         % (fmt(p["wheel_mass"]), fmt(p["body_mass"]), fmt(p["body_mass"] + 4 * p["wheel_mass"])),
@@ -591,7 +631,7 @@ def build_yaml(name, header, joints_acc, home, groups, excluded):
         "# others are driven by torque through the forward dynamics.",
         "platform_joints: [base_x, base_y, base_yaw]",
         "",
-        "# One entry per non-fixed URDF joint, m/s^2 (prismatic) or rad/s^2 (revolute), robots.md.",
+        "# One entry per non-fixed URDF joint, m/s^2 (prismatic) or rad/s^2 (revolute), the spec.",
         "acceleration_limits:",
     ]
     for j, v in joints_acc:
@@ -661,7 +701,7 @@ def build_yaml_a():
     groups = platform_groups() + [lift_group()] + arm_groups(UR5E, "")
     header = [
         "Robot A (platform + telescopic lift + UR5e-like arm, 10 DOF): planner data the URDF",
-        "cannot hold. GENERATED by tools/make_robots.py (edit the script, then run it).",
+        "cannot hold. GENERATED by tools/make_robots.py (edit the spec or the script, then run it).",
         "Spheres: platform body 2, each wheel 1, lift column 6, arm 6 (paper, Fig. 3);",
         "inter-robot: 1 large sphere on the platform (paper, Fig. 4).",
         "Platform efforts (URDF): %s N for x, y, %s N m for yaw (our choice); wheels %s kg each."
@@ -675,14 +715,14 @@ def build_yaml_a():
 
 def build_yaml_b():
     acc = platform_acc()
-    home = {"base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0}
+    home = dict(HOME_B)
     for side in ("left", "right"):
         acc += [(side + "_" + j, UR3E["acceleration"]) for j in ARM_JOINTS]
         home.update({side + "_" + j: v for j, v in zip(ARM_JOINTS, HOME_B_ARM[side])})
     groups = platform_groups() + arm_groups(UR3E, "left_") + arm_groups(UR3E, "right_")
     header = [
         "Robot B (platform + two UR3e-like arms, 15 DOF): planner data the URDF cannot hold.",
-        "GENERATED by tools/make_robots.py (edit the script, then run it).",
+        "GENERATED by tools/make_robots.py (edit the spec or the script, then run it).",
         "Arm bases at platform (0.15, +-0.20, 0.50) rolled OUTWARD by 45 deg about the platform",
         "x axis: each arm base z axis tilts away from the centreline (left: roll -45 deg,",
         "z = (0, 0.707, 0.707); right: roll +45 deg, z = (0, -0.707, 0.707)).",

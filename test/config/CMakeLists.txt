@@ -16,7 +16,7 @@ foreach(robot robot_a robot_b)
   endif()
 endforeach()
 
-# (2) URDFs and robot YAMLs against robots.md, Pinocchio as the reference model.
+# (2) URDFs and robot YAMLs against the spec (config/robots/spec), Pinocchio as the reference.
 add_test(NAME config.urdf_pinocchio
          COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_robot_urdfs.py ${TANDEM_ROBOTS_DIR})
 

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""Checks config/robots/robot_{a,b}.{urdf,yaml} against robots.md, with Pinocchio as an
+"""Checks config/robots/robot_{a,b}.{urdf,yaml} against the robot spec, with Pinocchio as an
 independent reference model.
 
 Usage: test_robot_urdfs.py [CONFIG_ROBOTS_DIR]     (default: <repo>/config/robots)
 Exits 0 if every check passes, 1 otherwise (all failures are listed).
 
-The expected values below are written out from /work/shared/robots.md on purpose: they
-must not be imported from tools/make_robots.py, which is what is under test.
+The expected values below are written out from config/robots/spec/robots.yaml on purpose:
+they must not be read from it or imported from tools/make_robots.py, which is under test.
 """
 
 import math
@@ -23,7 +23,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 CONFIG = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(
     HERE, "..", "..", "config", "robots")
 
-# ---------------------------------------------------------------- expectations (robots.md)
+# ---------------------------------------------------------------- expectations (the spec)
 ARM_J = ["shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3"]
 ARM_L = ["shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
          "wrist_3_link"]
@@ -37,7 +37,7 @@ UR3E = dict(d=[0.15185, 0, 0, 0.13105, 0.08535, 0.0921], a=[0, -0.24355, -0.2132
 TOOL = 0.10
 PLATFORM_MASS = 80.0
 WHEELS = ["wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"]
-WHEEL_MASS = 2.0  # our documented choice (robots.md gives none), extra to the 80 kg body
+WHEEL_MASS = 2.0  # extra to the 80 kg body
 
 # joint -> (lower, upper, velocity, effort or None = "any positive"), acceleration
 PLATFORM_LIMITS = {"base_x": (-10, 10, 1.0, None), "base_y": (-10, 10, 1.0, None),
@@ -117,7 +117,7 @@ def platform(q):
 
 
 def hand_tcps(name, q):
-    """TCP poses from robots.md: platform x mount x DH product x Tz(0.10)."""
+    """TCP poses from the spec: platform x mount x DH product x Tz(0.10)."""
     if name == "robot_a":
         mount = platform(q) @ tr(0.20, 0.0, 0.50 + q["lift"])
         flange = mount @ arm_fk(UR5E, [q[j] for j in ARM_J])

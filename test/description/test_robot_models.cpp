@@ -1,5 +1,6 @@
-// The two robots as robots.md specifies them: TCP poses from Tandem's forward kinematics against
-// the standard DH product written out here by hand, at q = 0 and at random q.
+// The two robots as config/robots/spec/robots.yaml specifies them: TCP poses from Tandem's
+// forward kinematics against the standard DH product written out here by hand, at q = 0 and at
+// random q.
 #include <gtest/gtest.h>
 
 #include <random>

@@ -12,7 +12,7 @@ tcp_frames: [tool0_a]
 # others are driven by torque through the forward dynamics.
 platform_joints: [base_x, base_y, base_yaw]
 
-# One entry per non-fixed URDF joint, m/s^2 (prismatic) or rad/s^2 (revolute), robots.md.
+# One entry per non-fixed URDF joint, m/s^2 (prismatic) or rad/s^2 (revolute), the spec.
 acceleration_limits:
   base_x: 1.0
   base_y: 1.0
