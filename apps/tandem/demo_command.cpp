@@ -77,8 +77,8 @@ int demo_command(const Args& args) {
         std::make_shared<const octomap::OcTree>(scenario.problem.obstacles->octree());
   // ---- end obstacle maps ----
   options.planner.ocp = planner::replanning(scenario.settings);
-  // Re-solves every 0.1 s, each within the period: the cooperative NLP's iterations take about
-  // 30 ms here (release, one thread), so a 50 ms period would leave room for one.
+  // Re-solves every 0.1 s, each within the period: a 50 ms period would leave room for one of the
+  // cooperative NLP's iterations (docs/design.md).
   options.planner.period = 0.1;
   options.planner.deadline_fraction = 1.0;
   options.log_file = out + "/demo.lcm";

@@ -19,8 +19,8 @@ void aba_derivatives(const Model& model, Workspace& ws, const Eigen::Ref<const E
   internal::derivative_forces(model, ws, qd, ws.qdd);
   internal::mass_matrix_from_composites(model, ws);
   // M^-1 once, then products: for nv <= 30 Eigen's dense kernels beat tree-sparse solves
-  // (measured: a Featherstone LTL solve was 30 % slower for the dual arm). Nothing allocates:
-  // the factor is sized in the workspace and the products are small enough for Eigen's stack.
+  // (bench/README.md). Nothing allocates: the factor is sized in the workspace and the products
+  // are small enough for Eigen's stack.
   ws.llt.compute(ws.M);
   ws.Minv.setIdentity();
   ws.llt.solveInPlace(ws.Minv);

@@ -32,7 +32,7 @@ Index at(int i) {
 }
 
 // Multiply-adds above which a front's products go to BLAS (OpenBLAS: its kernels for the
-// machine's vector width, 15-20 % off the two-robot factorizations against Eigen's SSE2 ones).
+// machine's vector width, faster than Eigen's SSE2 ones on the two robots' factorizations).
 constexpr long kBlocked = 20000;
 // Entries of L21 up to which the solve's products are plain loops: below it Eigen's
 // matrix-vector kernels cost more in set-up than they save.
@@ -153,9 +153,9 @@ void append_amd(const Graph& graph, const std::vector<int>& nodes, std::vector<i
 // the least vertex cover of the edges joining them (König: as many nodes as a maximum matching)
 // separates the nodes before from those after; both parts are dissected in turn, the separator
 // comes after them, and small parts are ordered by AMD. The OCP's KKT matrices are chains of time
-// steps, whose levels are slices across the chain: on the two robots' matrices, 21 M operations
-// against AMD's 64 M and METIS' 18 M, in ~1 ms against METIS' 25. Nodes of very high degree
-// would join every level: they go last, in no part.
+// steps, whose levels are slices across the chain: close to METIS' operations, in a fraction of its
+// time (docs/design.md). Nodes of very high degree would join every level: they go last, in no
+// part.
 std::vector<int> level_set_dissection(const Graph& graph) {
   const int n = static_cast<int>(graph.cols());
   const int dense = std::max(16, static_cast<int>(10.0 * std::sqrt(static_cast<double>(n))));
@@ -396,8 +396,8 @@ Candidate candidate(int n, const std::vector<int>& rows, const std::vector<int>&
 
 // Relaxed amalgamation (CHOLMOD's rule, tighter): merge a front into its parent while the merged
 // front stays small or its explicit zeros few; fewer, larger fronts run faster on dense kernels.
-// CHOLMOD's own limits (4 columns always, 16 at 80 % zeros) made 10-15 % slower factorizations
-// of the OCP's matrices than these (robot A 0.22 -> 0.19 ms, two robots 3.0 -> 2.6 ms).
+// CHOLMOD's own limits (4 columns always, 16 at 80 % zeros) factorized the OCP's matrices more
+// slowly than these (docs/design.md).
 bool worth_merging(int columns, double zero_fraction) {
   return columns <= 2 || (columns <= 16 && zero_fraction < 0.5) ||
          (columns <= 48 && zero_fraction < 0.1) || zero_fraction < 0.05;
@@ -447,8 +447,7 @@ void SparseLdlt::order(const double* values) {
 
   // Approximate minimum degree and, where that leaves a factorization of more than ~10^6
   // operations, nested dissection by level sets; the one of fewer operations. On the two
-  // robots' KKT matrices dissection takes a third of AMD's operations (METIS' nested
-  // dissection, measured against it, a quarter, but in 25 ms against 1); for one robot AMD is
+  // robots' KKT matrices dissection takes far fewer operations than AMD; for one robot AMD is
   // as good.
   const Graph graph = symmetric_graph(n, rows_, cols_);
   Candidate chosen;

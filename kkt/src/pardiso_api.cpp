@@ -8,9 +8,8 @@
 //
 // IPARM(14), the perturbed pivots, is reported 0: on perturbed pivots Ipopt redoes the analysis
 // (Pardiso's depends on the values, this one's does not), which here would only repeat it.
-// Reporting them as a singular matrix (ERROR -4) instead was measured: with perturb_always_cd
-// (OcpSolver sets it) Ipopt then raised its regularization of the Hessian too, and tight
-// solves (tolerance 1e-10) lost their last digits.
+// Not reported as a singular matrix (ERROR -4): with perturb_always_cd (OcpSolver sets it)
+// Ipopt would then raise its regularization of the Hessian too, and tight solves lose digits.
 #include <algorithm>
 #include <cstddef>
 #include <new>

@@ -1,7 +1,7 @@
 #pragma once
 // A sparse LDL^T factorization of symmetric indefinite matrices with their inertia, for the KKT
 // systems of Ipopt's interior point (10^3-10^4 rows), where MUMPS spends most of each iteration
-// on its own overhead (robot A: ~2.5 ms of an iteration's 3 ms).
+// on its own overhead (docs/design.md has the figures).
 //
 // Supernodal and multifrontal: columns with the same structure below the diagonal (relaxed by
 // an amalgamation rule like CHOLMOD's) are factorized together as one dense front, by a

@@ -1,7 +1,7 @@
 #pragma once
-// Message fields quoted in status messages and logs. A field comes from the network: a robot id
-// of 16 MiB quoted whole made a status larger than the encoder takes (the exception ended the
-// daemon), and control bytes in it would reach a terminal. quote() bounds and escapes it.
+// Message fields quoted in status messages and logs. A field comes from the network: quoted
+// whole, a long one makes a status larger than the encoder takes, and control bytes in it would
+// reach a terminal. quote() bounds and escapes it.
 #include <cstddef>
 #include <string>
 #include <string_view>

@@ -45,7 +45,7 @@ struct OcpRobot {
 enum class GraspForm {
   /// Every other holder's TCP stays fixed in the first holder's TCP frame, position and
   /// orientation: a rigid workpiece. The default: the paper's form lets the grip line turn in
-  /// the grippers (45-49 degrees measured, ../shared/formulation-notes.md) at the same t_opt.
+  /// the grippers (45-49 degrees measured, docs/formulation.md) at the same t_opt.
   kRigid,
   /// The paper's (16) constant TCP distance and (17) constant relative orientation.
   kPaper,

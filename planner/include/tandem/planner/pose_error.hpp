@@ -4,8 +4,7 @@
 // cooperative constraints). Orientation uses the vector part of the error quaternion,
 // vee(E - E^T) / (2 sqrt(1 + tr E)) = sin(angle / 2) axis, plus for targets the branch
 // inequality tr E >= -0.9: the paper's R - R_target = 0 has rank 3 in 9 equations and the
-// sin(angle) form has a spurious zero at 180 degrees (measured in
-// ../shared/formulation-notes.md).
+// sin(angle) form has a spurious zero at 180 degrees (measured: docs/formulation.md).
 #include "tandem/dynamics/model.hpp"
 #include "tandem/dynamics/workspace.hpp"
 
