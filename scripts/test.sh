@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite from nothing: install, configure (warnings are errors), build, run every
-# test; then the sanitizer stages (README: Sanitizers), each building only what it runs:
+# test; then the sanitizer stages (docs/testing.md: Sanitizers), each building only what it runs:
 #   ASan + UBSan  the debug preset (-O1): the unit tests and the fuzz harnesses' replay of their
 #                 seeds and regressions, but for the few too slow under ASan (debug-unit presets)
 #   TSan          the tsan preset: the daemon's threaded tests (planner.Daemon*)

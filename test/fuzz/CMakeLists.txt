@@ -1,8 +1,8 @@
-# Fuzz harnesses, one per reader of outside input (README: Fuzzing). With TANDEM_FUZZ (clang) each
-# is a libFuzzer binary (scripts/fuzz.sh runs them); otherwise each links fuzz_main.cpp, which
-# runs it once per file. Either way the test fuzz.regression_NAME runs it on the seed corpus
-# (made here at build time from test/logs, config/ and test/data) and on regressions/NAME/, the
-# committed inputs of past findings.
+# Fuzz harnesses, one per reader of outside input (docs/testing.md: Fuzzing). With TANDEM_FUZZ
+# (clang) each is a libFuzzer binary (scripts/fuzz.sh runs them); otherwise each links
+# fuzz_main.cpp, which runs it once per file. Either way the test fuzz.regression_NAME runs it on
+# the seed corpus (made here at build time from test/logs, config/ and test/data) and on
+# regressions/NAME/, the committed inputs of past findings.
 set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 
 add_library(tandem_fuzz_support OBJECT fuzz_support.cpp)

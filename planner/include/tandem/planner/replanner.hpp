@@ -4,7 +4,7 @@
 // is the robots' clock, the utime of the states received, never the wall clock of arrival, so
 // replaying a log gives the same plans (only the wall-clock deadlines of the solves differ).
 //
-// Time (README, "The planner daemon"): with a clock of its own (set_clock: the daemon's steady
+// Time (docs/daemon.md, "The time model"): with a clock of its own (set_clock: the daemon's steady
 // clock in run(), a replay's log times), each robot's clock is learned from its states against
 // their receipt: a state ahead of it by more than future_tolerance, or measured more than
 // state_timeout before it arrived, is refused, and clock_jump_states consistent such states in a
