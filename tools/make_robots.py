@@ -10,6 +10,7 @@ Writes, deterministically:
 Usage:
   python3 tools/make_robots.py            rewrite the four files
   python3 tools/make_robots.py --check    exit 1 if a committed file differs from the output
+  (--spec FILE reads another spec; exit status 2 and the field named for a bad one)
 
 Python 3.8+ with PyYAML (Debian's python3-yaml, or the .venv of scripts/setup.sh).
 The spec holds the robots' numbers; this script holds the conventions below, the names of
@@ -53,14 +54,16 @@ class SpecError(Exception):
 
 
 class Spec:
-    """The spec file's fields by dotted path; SpecError names the path of a missing or
-    malformed one."""
+    """The spec file's fields by dotted path; SpecError names the path of a missing, malformed
+    or unknown one."""
 
     def __init__(self, path):
         with open(path, encoding="utf-8") as f:
             self.root = yaml.safe_load(f)
+        self.read = set()
 
     def field(self, path):
+        self.read.add(path)
         node = self.root
         for key in path.split("."):
             if not isinstance(node, dict) or key not in node:
@@ -94,6 +97,16 @@ class Spec:
         value = self.seq(path, n, value)
         return [self.num("%s[%d]" % (path, i), v) for i, v in enumerate(value)]
 
+    def check_all_read(self, node=None, prefix=""):
+        """SpecError for a key nothing read (a typo must not pass silently)."""
+        for key, value in (self.root if node is None else node).items():
+            path = prefix + str(key)
+            if path in self.read:
+                continue
+            if not isinstance(value, dict) or not any(r.startswith(path + ".") for r in self.read):
+                raise SpecError("field '%s' is not a field of the spec" % path)
+            self.check_all_read(value, path + ".")
+
 
 def arm_type(spec, robot):
     p = robot + ".arm."
@@ -124,6 +137,8 @@ def load_spec(path):
         where = "platform.wheels.centres[%d]" % i
         if not isinstance(w, dict) or "name" not in w:
             raise SpecError("field '%s.name' missing" % where)
+        if set(w) - {"name", "xy"}:
+            raise SpecError("field '%s': only name and xy, got %s" % (where, sorted(w)))
         wheels[str(w["name"])] = tuple(spec.nums(where + ".xy", 2, w.get("xy")))
     platform = {
         "body_size": tuple(spec.nums("platform.body.size", 3)),
@@ -145,7 +160,7 @@ def load_spec(path):
     lift["origin"] = tuple(spec.nums("robot_a.lift.origin", 3))
     lift["range"] = tuple(spec.nums("robot_a.lift.range", 2))
     sides = ("left", "right")
-    return {
+    tables = {
         "PLATFORM": platform,
         "LIFT": lift,
         "UR5E": arm_type(spec, "robot_a"),
@@ -160,19 +175,27 @@ def load_spec(path):
         "HOME_B": {j: spec.num("robot_b.home." + j) for j in PLATFORM_JOINTS},
         "HOME_B_ARM": {s: spec.nums("robot_b.home." + s, 6) for s in sides},
     }
+    spec.check_all_read()
+    return tables
 
 
-try:
-    _TABLES = load_spec(SPEC)
-except (OSError, yaml.YAMLError, SpecError) as e:
-    print("make_robots.py: %s: %s" % (os.path.relpath(SPEC, ROOT), e), file=sys.stderr)
-    sys.exit(2)
-PLATFORM, LIFT, UR5E, UR3E = (_TABLES[k] for k in ("PLATFORM", "LIFT", "UR5E", "UR3E"))
-TOOL_LENGTH = _TABLES["TOOL_LENGTH"]
-PLATFORM_SPHERE_DEPTH = _TABLES["PLATFORM_SPHERE_DEPTH"]  # below the body's top face
-UPPER_ARM_START = _TABLES["UPPER_ARM_START"]  # of the upper-arm tube, in the shoulder sphere
-B_MOUNTS = _TABLES["B_MOUNTS"]  # robot B's arm bases: (xyz, roll about the platform x axis)
-HOME_A, HOME_B, HOME_B_ARM = _TABLES["HOME_A"], _TABLES["HOME_B"], _TABLES["HOME_B_ARM"]
+# The tables the generator reads, set from the spec by use_spec().
+PLATFORM = LIFT = UR5E = UR3E = None
+TOOL_LENGTH = None
+PLATFORM_SPHERE_DEPTH = None  # below the body's top face
+UPPER_ARM_START = None  # of the upper-arm tube, in the shoulder sphere
+B_MOUNTS = None  # robot B's arm bases: (xyz, roll about the platform x axis)
+HOME_A = HOME_B = HOME_B_ARM = None
+
+
+def use_spec(path):
+    global PLATFORM, LIFT, UR5E, UR3E, TOOL_LENGTH, PLATFORM_SPHERE_DEPTH, UPPER_ARM_START
+    global B_MOUNTS, HOME_A, HOME_B, HOME_B_ARM
+    t = load_spec(path)
+    PLATFORM, LIFT, UR5E, UR3E = t["PLATFORM"], t["LIFT"], t["UR5E"], t["UR3E"]
+    TOOL_LENGTH = t["TOOL_LENGTH"]
+    PLATFORM_SPHERE_DEPTH, UPPER_ARM_START = t["PLATFORM_SPHERE_DEPTH"], t["UPPER_ARM_START"]
+    B_MOUNTS, HOME_A, HOME_B, HOME_B_ARM = t["B_MOUNTS"], t["HOME_A"], t["HOME_B"], t["HOME_B_ARM"]
 
 
 # ----------------------------------------------------------------------------------------
@@ -753,7 +776,13 @@ def main():
     ap.add_argument("--check", action="store_true",
                     help="do not write; exit 1 if a file in config/robots differs")
     ap.add_argument("--out-dir", default=OUT_DIR, help="output directory (default: %(default)s)")
+    ap.add_argument("--spec", default=SPEC, help="the robot spec (default: %(default)s)")
     args = ap.parse_args()
+    try:
+        use_spec(args.spec)
+    except (OSError, yaml.YAMLError, SpecError) as e:
+        print("make_robots.py: %s: %s" % (args.spec, e), file=sys.stderr)
+        return 2
     stale = []
     for name, text in outputs().items():
         path = os.path.join(args.out_dir, name)

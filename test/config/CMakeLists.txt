@@ -23,3 +23,7 @@ add_test(NAME config.urdf_pinocchio
 # (3) the committed files are what the generator writes.
 add_test(NAME config.make_robots_up_to_date
          COMMAND ${TANDEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/make_robots.py --check)
+
+# (4) the generator reads the spec: a changed number shows, a bad spec is refused by field.
+add_test(NAME config.make_robots_spec
+         COMMAND ${TANDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_make_robots_spec.py)
