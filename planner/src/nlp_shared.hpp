@@ -4,6 +4,7 @@
 #include <IpTNLP.hpp>
 #include <vector>
 
+#include "ocp/term.hpp"
 #include "tandem/planner/ocp.hpp"
 #include "tandem/planner/pose_error.hpp"
 
@@ -18,9 +19,6 @@ inline void copy_sparsity(const std::vector<Ipopt::Index>& rows,
     j_col[e] = cols[static_cast<size_t>(e)];
   }
 }
-
-/// Ipopt's infinity: bounds beyond 1e19 are none.
-constexpr Ipopt::Number kNoBound = 2e19;
 
 /// The interval durations h_k (variables h_index(k), k < K) within [1e-3, max_final_time] / N;
 /// every constraint row an equality, except the branch inequality of each target with

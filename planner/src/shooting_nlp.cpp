@@ -12,6 +12,7 @@
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/shooting_integrator.hpp"
+#include "tandem/planner/sphere_pairs.hpp"
 
 namespace tandem::planner::internal {
 namespace {
@@ -62,16 +63,8 @@ class ShootingNlp : public Ipopt::TNLP {
     }
     errors_.resize(targets_.size());
     collision_row0_ = row;
-    if (settings.self_collision) {
-      const auto& collision = robot.robot->collision;
-      for (const auto& [ga, gb] : collision.self_pairs) {
-        const auto& A = collision.self_groups[static_cast<size_t>(ga)];
-        const auto& B = collision.self_groups[static_cast<size_t>(gb)];
-        for (int sa = 0; sa < static_cast<int>(A.spheres.size()); ++sa)
-          for (int sb = 0; sb < static_cast<int>(B.spheres.size()); ++sb)
-            pairs_.push_back({{&A, sa}, {&B, sb}});
-      }
-    }
+    for (const SpherePair& p : sphere_pairs({robot}, settings.self_collision, false))
+      pairs_.emplace_back(p.a, p.b);
     m_ = collision_row0_ + K_ * static_cast<int>(pairs_.size());
     end_.resize(2 * nv_, K_);
     sensitivity_.assign(static_cast<size_t>(K_), Eigen::MatrixXd(2 * nv_, stride_ + 1));

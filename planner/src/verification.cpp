@@ -15,6 +15,7 @@
 #include "tandem/dynamics/rnea.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
 #include "tandem/planner/obstacle_map.hpp"
+#include "tandem/planner/sphere_pairs.hpp"
 
 namespace tandem::planner {
 
@@ -152,6 +153,16 @@ void check_obstacles(const ObstacleMap& map, const std::vector<ObstacleSphere>& 
 Verification verify(const OcpProblem& problem, const OcpSolution& solution, int resample,
                     bool torques) {
   const auto& robots = problem.robots;
+  // Every pair, whatever the settings screen: verification is the last word.
+  const std::vector<SpherePair> pairs = sphere_pairs(robots, true, true);
+  // Robot r's self pairs are pairs[self[r], self[r + 1]), the inter-robot ones follow.
+  std::vector<size_t> self(robots.size() + 1, 0);
+  for (size_t r = 0; r < robots.size(); ++r)
+    self[r + 1] = static_cast<size_t>(
+        std::find_if(
+            pairs.begin() + static_cast<std::ptrdiff_t>(self[r]), pairs.end(),
+            [r](const SpherePair& p) { return p.ra != static_cast<int>(r) || p.rb != p.ra; }) -
+        pairs.begin());
   Verification v;
   v.max_bound_violation = -std::numeric_limits<double>::infinity();
   v.max_position_excess = v.max_rate_excess = -std::numeric_limits<double>::infinity();
@@ -268,18 +279,15 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
       // Every body is placed at q: the collision spheres read those placements.
       const auto& collision = robot.collision;
       place_spheres(model, ws, collision.self_groups, centers);
-      for (const auto& [ga, gb] : collision.self_pairs) {
-        const auto& A = collision.self_groups[static_cast<size_t>(ga)];
-        const auto& B = collision.self_groups[static_cast<size_t>(gb)];
-        for (size_t sa = 0; sa < A.spheres.size(); ++sa)
-          for (size_t sb = 0; sb < B.spheres.size(); ++sb) {
-            const double d = surface_distance(A.spheres[sa], centers[static_cast<size_t>(ga)][sa],
-                                              B.spheres[sb], centers[static_cast<size_t>(gb)][sb]);
-            if (d < v.min_collision_distance) {
-              v.min_collision_distance = d;
-              collision_where = {{robot.name, A.name, B.name}, {" ", "/", " "}, t};
-            }
-          }
+      for (size_t pi = self[r]; pi < self[r + 1]; ++pi) {
+        const SpherePair& p = pairs[pi];
+        const double d = surface_distance(
+            p.a.sphere(), centers[static_cast<size_t>(p.ga)][static_cast<size_t>(p.a.index)],
+            p.b.sphere(), centers[static_cast<size_t>(p.gb)][static_cast<size_t>(p.b.index)]);
+        if (d < v.min_collision_distance) {
+          v.min_collision_distance = d;
+          collision_where = {{robot.name, p.a.group->name, p.b.group->name}, {" ", "/", " "}, t};
+        }
       }
       if (problem.obstacles)
         check_obstacles(*problem.obstacles, spheres, robots[r], static_cast<int>(r), ws, t, v);
@@ -321,24 +329,20 @@ Verification verify(const OcpProblem& problem, const OcpSolution& solution, int 
       dynamics::forward_kinematics(*robot.model, ws[r], q);
       place_spheres(*robot.model, ws[r], robot.collision.inter_robot_groups, centers[r]);
     }
-    for (size_t ra = 0; ra < robots.size(); ++ra)
-      for (size_t rb = ra + 1; rb < robots.size(); ++rb) {
-        const auto& A = *robots[ra].robot;
-        const auto& B = *robots[rb].robot;
-        for (size_t ia = 0; ia < A.collision.inter_robot_groups.size(); ++ia)
-          for (size_t ib = 0; ib < B.collision.inter_robot_groups.size(); ++ib)
-            for (size_t sa = 0; sa < A.collision.inter_robot_groups[ia].spheres.size(); ++sa)
-              for (size_t sb = 0; sb < B.collision.inter_robot_groups[ib].spheres.size(); ++sb) {
-                const auto& GA = A.collision.inter_robot_groups[ia];
-                const auto& GB = B.collision.inter_robot_groups[ib];
-                const double d = surface_distance(GA.spheres[sa], centers[ra][ia][sa],
-                                                  GB.spheres[sb], centers[rb][ib][sb]);
-                if (d < v.min_collision_distance) {
-                  v.min_collision_distance = d;
-                  collision_where = {{A.name, GA.name, B.name, GB.name}, {" ", "/", " "}, t};
-                }
-              }
+    for (size_t pi = self.back(); pi < pairs.size(); ++pi) {
+      const SpherePair& p = pairs[pi];
+      const auto ra = static_cast<size_t>(p.ra), rb = static_cast<size_t>(p.rb);
+      const double d = surface_distance(
+          p.a.sphere(), centers[ra][static_cast<size_t>(p.ga)][static_cast<size_t>(p.a.index)],
+          p.b.sphere(), centers[rb][static_cast<size_t>(p.gb)][static_cast<size_t>(p.b.index)]);
+      if (d < v.min_collision_distance) {
+        v.min_collision_distance = d;
+        collision_where = {
+            {robots[ra].robot->name, p.a.group->name, robots[rb].robot->name, p.b.group->name},
+            {" ", "/", " "},
+            t};
       }
+    }
     // Each holder against the first, in the first's TCP frame (rigid) or by distance (paper).
     size_t link = 0;
     for (size_t g = 0; g < problem.grasps.size(); ++g) {

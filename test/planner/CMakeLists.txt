@@ -3,8 +3,10 @@ tandem_add_gtest(test_planner test_ik.cpp test_pose_error.cpp test_ocp.cpp test_
   test_plan_message.cpp test_shooting_ocp.cpp test_ocp_solver.cpp test_daemon_logs.cpp
   test_obstacle_map.cpp test_ocp_obstacles.cpp test_daemon_maps.cpp test_daemon_run.cpp
   test_reachability.cpp test_replanner.cpp test_goal_sampler.cpp test_multistart.cpp
-  test_daemon_abuse.cpp)
+  test_daemon_abuse.cpp test_ocp_terms.cpp)
 target_link_libraries(test_planner PRIVATE tandem::planner tandem_test_allocation_probe)
+# The OCP terms are the planner's own (planner/src/ocp/): their factory test reaches them.
+target_include_directories(test_planner PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
 
 # The command line on a shipped scenario: solves, verifies, writes the trajectory.
 add_test(NAME planner.cli_solve_point_to_point

@@ -1,8 +1,8 @@
 // Every derivative Ipopt is given, against central finite differences of the functions, through
 // the TNLP interface itself: the cost gradient, the constraint Jacobian and the Lagrangian
-// Hessian, on small problems that hold every constraint family (defects of both dynamics models,
-// targets with orientation, grasps of both forms, self and inter-robot collisions). The FD model
-// has no Hessian (Ipopt approximates it), so its checks stop at the Jacobian.
+// Hessian. test_ocp_terms.cpp checks each term of the collocation NLP alone; here the NLPs as
+// assembled (the driver's stacking of the terms, multiple shooting), on problems that hold every
+// term. The FD model has no Hessian (Ipopt approximates it), so its checks stop at the Jacobian.
 #include <gtest/gtest.h>
 
 #include <iomanip>
@@ -158,35 +158,11 @@ TEST(OcpNlp, DerivativesOfAReachWithOrientation) {
   check_scenario("robot_a_point_to_point", 3);
 }
 
-TEST(OcpNlp, DerivativesOfWaypointsWithTimeOnly) {
-  check_scenario("robot_a_waypoints", 2, [](Scenario& s) { s.settings.cost = Cost::kTime; });
-}
-
-TEST(OcpNlp, DerivativesOfTwoRobots) {
-  check_scenario("two_robots_meet", 2);
-}
-
-TEST(OcpNlp, DerivativesOfTheRigidCooperativeGrasp) {
-  check_scenario("cooperative_panel", 2);
-}
-
-TEST(OcpNlp, DerivativesOfHermiteSimpsonWithEffort) {
-  check_scenario("robot_a_point_to_point", 3, [](Scenario& s) {
-    s.settings.transcription = Transcription::kHermiteSimpson;
-    s.settings.effort_weight = 0.3;  // large enough that a wrong effort term shows
-  });
-}
-
 TEST(OcpNlp, DerivativesOfHermiteSimpsonWithTwoPhasesAndGrasps) {
   check_scenario("cooperative_panel", 2,
                  [](Scenario& s) { s.settings.transcription = Transcription::kHermiteSimpson; });
   check_scenario("robot_a_waypoints", 2,
                  [](Scenario& s) { s.settings.transcription = Transcription::kHermiteSimpson; });
-}
-
-TEST(OcpNlp, DerivativesOfThePaperCooperativeGrasp) {
-  check_scenario("cooperative_panel", 2,
-                 [](Scenario& s) { s.problem.grasps[0].form = GraspForm::kPaper; });
 }
 
 // A block of 4 x 4 x 4 voxels below robot A's target and a post beside its path: the arm's
@@ -215,18 +191,6 @@ TEST(OcpNlp, DerivativesWithObstacles) {
 
 // FD: the velocity defects through the hybrid dynamics' derivatives, which touch every joint of
 // a robot at both knots; platform joints by acceleration, arm joints by torque.
-TEST(OcpNlp, ForwardDynamicsDerivativesOfAReach) {
-  check_scenario("robot_a_point_to_point", 3,
-                 [](Scenario& s) { s.settings.model = DynamicsModel::kForwardDynamics; });
-}
-
-TEST(OcpNlp, ForwardDynamicsDerivativesOfTwoRobotsWithTimeOnly) {
-  check_scenario("two_robots_meet", 2, [](Scenario& s) {
-    s.settings.model = DynamicsModel::kForwardDynamics;
-    s.settings.cost = Cost::kTime;
-  });
-}
-
 TEST(OcpNlp, ForwardDynamicsDerivativesOfTheCooperativePanel) {
   check_scenario("cooperative_panel", 2, [](Scenario& s) {
     s.settings.model = DynamicsModel::kForwardDynamics;
