@@ -1,6 +1,9 @@
 #include "shooting_nlp.hpp"
 
 #include "nlp_shared.hpp"
+#include "ocp/phase_durations.hpp"
+#include "ocp/pose_targets.hpp"
+#include "ocp/sphere_pair_rows.hpp"
 
 #include <IpSolveStatistics.hpp>
 #include <chrono>
@@ -12,7 +15,6 @@
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/shooting_integrator.hpp"
-#include "tandem/planner/sphere_pairs.hpp"
 
 namespace tandem::planner::internal {
 namespace {
@@ -46,7 +48,12 @@ class ShootingNlp : public Ipopt::TNLP {
         nv_(model_.nv()),
         stride_(3 * nv_),
         ws_(model_),
-        gradient_(nv_) {
+        robots_{robot},
+        L_(layout(P_, N_, nv_)),
+        kin_(robots_, L_),
+        durations_(L_, K_ * 2 * nv_),
+        targets_(kin_, K_ * 2 * nv_ + P_ * (N_ - 1)),
+        pairs_(kin_, settings_) {
     if (settings.model == DynamicsModel::kForwardDynamics) {
       split_.emplace(model_, robot.robot->platform_joints);
       integrator_ =
@@ -55,17 +62,13 @@ class ShootingNlp : public Ipopt::TNLP {
       integrator_ = std::make_unique<ShootingIntegrator>(nv_, settings.shooting);
     }
     n_ = K_ * stride_ + 2 * nv_ + K_;
-    link_row0_ = K_ * 2 * nv_;
-    int row = link_row0_ + P_ * (N_ - 1);
-    for (const auto& t : robot.targets) {
-      targets_.push_back({&t, (t.waypoint + 1) * N_, row, t.orientation ? 7 : 3});
-      row += targets_.back().size;
-    }
-    errors_.resize(targets_.size());
-    collision_row0_ = row;
-    for (const SpherePair& p : sphere_pairs({robot}, settings.self_collision, false))
-      pairs_.emplace_back(p.a, p.b);
-    m_ = collision_row0_ + K_ * static_cast<int>(pairs_.size());
+    collision_row0_ = K_ * 2 * nv_ + P_ * (N_ - 1) + targets_.rows();
+    std::vector<SpherePairRows::Row> rows;
+    for (int k = 1; k <= K_; ++k)
+      for (size_t p = 0; p < pairs_.pairs().size(); ++p)
+        rows.push_back({static_cast<int>(collision_row0_ + rows.size()), k, static_cast<int>(p)});
+    m_ = collision_row0_ + static_cast<int>(rows.size());
+    pairs_.set_rows(std::move(rows));
     end_.resize(2 * nv_, K_);
     sensitivity_.assign(static_cast<size_t>(K_), Eigen::MatrixXd(2 * nv_, stride_ + 1));
     build_jacobian_structure();
@@ -81,7 +84,7 @@ class ShootingNlp : public Ipopt::TNLP {
                     IndexStyleEnum& index_style) override {
     n = n_;
     m = m_;
-    nnz_jac_g = static_cast<Index>(jac_rows_.size());
+    nnz_jac_g = static_cast<Index>(jac_.size());
     nnz_h_lag = 0;  // limited-memory Hessian
     index_style = C_STYLE;
     return true;
@@ -106,9 +109,12 @@ class ShootingNlp : public Ipopt::TNLP {
         x_l[iq + 2 * nv_] = std::max(-limit, -kNoBound);
         x_u[iq + 2 * nv_] = std::min(limit, kNoBound);
       }
-    internal::set_shared_bounds(
-        settings_, K_, [this](int k) { return h_index(k); }, targets_, collision_row0_, m_, x_l,
-        x_u, g_l, g_u);
+    for (int k = 0; k < K_; ++k) {
+      x_l[h_index(k)] = 1e-3 / settings_.intervals;
+      x_u[h_index(k)] = settings_.max_final_time / settings_.intervals;
+    }
+    for (int row = 0; row < K_ * 2 * nv_; ++row) g_l[row] = g_u[row] = 0.0;
+    for (const Term* t : terms()) t->bounds(g_l, g_u);
     return true;
   }
 
@@ -140,27 +146,15 @@ class ShootingNlp : public Ipopt::TNLP {
     if (!integrate(x)) return false;
     for (int k = 0; k < K_; ++k)
       for (int i = 0; i < 2 * nv_; ++i) g[k * 2 * nv_ + i] = x[q_index(k + 1) + i] - end_(i, k);
-    for (int p = 0; p < P_; ++p)
-      for (int i = 0; i + 1 < N_; ++i) {
-        const int k = p * N_ + i;
-        g[link_row0_ + p * (N_ - 1) + i] = x[h_index(k)] - x[h_index(k + 1)];
-      }
-    if (!target_errors(x)) return false;
-    for (size_t t = 0; t < targets_.size(); ++t)
-      for (int i = 0; i < targets_[t].size; ++i) g[targets_[t].row + i] = errors_[t].value[i];
-    int row = collision_row0_;
-    for (int k = 1; k <= K_ && !pairs_.empty(); ++k) {
-      if (!set_node(x, k)) return false;
-      for (const auto& [a, b] : pairs_)
-        g[row++] = dynamics::sphere_distance(model_, ws_, a, b, gradient_);
-    }
+    for (Term* t : terms())
+      if (!t->value(x, g)) return false;
     return true;
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
                   Number* values) override {
     if (!values) {
-      internal::copy_sparsity(jac_rows_, jac_cols_, nele, rows, cols);
+      internal::copy_sparsity(jac_.rows, jac_.cols, nele, rows, cols);
       return true;
     }
     if (!integrate(x)) return false;
@@ -173,20 +167,10 @@ class ShootingNlp : public Ipopt::TNLP {
         values[e++] = -S(i, stride_);                              // h_k
       }
     }
-    for (int i = 0; i < P_ * (N_ - 1); ++i) {
-      values[e++] = 1.0;
-      values[e++] = -1.0;
-    }
-    if (!target_errors(x)) return false;
-    for (size_t t = 0; t < targets_.size(); ++t)
-      for (int row = 0; row < targets_[t].size; ++row)
-        for (int j = 0; j < nv_; ++j) values[e++] = errors_[t].jacobian(row, j);
-    for (int k = 1; k <= K_ && !pairs_.empty(); ++k) {
-      if (!set_node(x, k)) return false;
-      for (const auto& [a, b] : pairs_) {
-        dynamics::sphere_distance(model_, ws_, a, b, gradient_);
-        for (int j = 0; j < nv_; ++j) values[e++] = gradient_[j];
-      }
+    Entries entries(values, &jac_, false);
+    for (size_t t = 0; t < terms().size(); ++t) {
+      entries.begin(&terms()[t]->name(), jac_first_[t]);
+      if (!terms()[t]->jacobian(x, entries)) return false;
     }
     return true;
   }
@@ -230,13 +214,6 @@ class ShootingNlp : public Ipopt::TNLP {
   }
 
  private:
-  struct Target {
-    const FrameTarget* target;
-    int node;  ///< where it is met: the end of its phase
-    int row;   ///< first constraint row
-    int size;  ///< 3 (position) or 7 (with orientation and branch)
-  };
-
   int q_index(int k) const { return k * stride_; }
   int u_index(int k) const { return k * stride_ + 2 * nv_; }
   int h_index(int k) const { return K_ * stride_ + 2 * nv_ + k; }
@@ -290,62 +267,53 @@ class ShootingNlp : public Ipopt::TNLP {
     return true;
   }
 
-  // Forward kinematics at node k; false on a non-finite iterate.
-  bool set_node(const Number* x, int k) {
-    const Eigen::Map<const Eigen::VectorXd> q(x + q_index(k), nv_);
-    if (!q.allFinite()) return false;
-    dynamics::forward_kinematics(model_, ws_, q);
-    return true;
+  static Layout layout(int P, int N, int nv) {
+    Layout L;
+    L.K = P * N;
+    L.nt = nv;
+    L.block = 3 * nv;
+    L.h0 = L.K * L.block + 2 * nv;
+    L.offset = {0};
+    L.nv = {nv};
+    for (int p = 0; p <= P; ++p) L.phase_knot.push_back(p * N);
+    return L;
   }
-
-  bool target_errors(const Number* x) {
-    for (size_t t = 0; t < targets_.size(); ++t) {
-      if (!set_node(x, targets_[t].node)) return false;
-      pose_error(model_, ws_, targets_[t].target->frame, targets_[t].target->pose, errors_[t]);
-    }
-    return true;
-  }
+  const std::vector<Term*>& terms() const { return terms_; }
 
   void build_jacobian_structure() {
-    auto add = [this](int row, int col) {
-      jac_rows_.push_back(row);
-      jac_cols_.push_back(col);
-    };
     for (int k = 0; k < K_; ++k)
       for (int i = 0; i < 2 * nv_; ++i) {
         const int row = k * 2 * nv_ + i;
-        for (int c = 0; c < stride_; ++c) add(row, q_index(k) + c);
-        add(row, q_index(k + 1) + i);
-        add(row, h_index(k));
+        for (int c = 0; c < stride_; ++c) jac_.add(row, q_index(k) + c);
+        jac_.add(row, q_index(k + 1) + i);
+        jac_.add(row, h_index(k));
       }
-    for (int p = 0; p < P_; ++p)
-      for (int i = 0; i + 1 < N_; ++i) {
-        const int k = p * N_ + i, row = link_row0_ + p * (N_ - 1) + i;
-        add(row, h_index(k));
-        add(row, h_index(k + 1));
-      }
-    for (const auto& t : targets_)
-      for (int row = 0; row < t.size; ++row)
-        for (int j = 0; j < nv_; ++j) add(t.row + row, q_index(t.node) + j);
-    int row = collision_row0_;
-    for (int k = 1; k <= K_; ++k)
-      for (size_t p = 0; p < pairs_.size(); ++p, ++row)
-        for (int j = 0; j < nv_; ++j) add(row, q_index(k) + j);
+    terms_ = {&durations_, &targets_, &pairs_};
+    for (const Term* t : terms_) {
+      jac_first_.push_back(static_cast<Index>(jac_.size()));
+      t->declare_jacobian(jac_);
+    }
   }
 
   const OcpRobot& robot_;
   const dynamics::Model& model_;
   const OcpSettings settings_;
   const int N_, P_, K_, nv_, stride_;
-  int n_ = 0, m_ = 0, link_row0_ = 0, collision_row0_ = 0;
+  int n_ = 0, m_ = 0, collision_row0_ = 0;
   dynamics::Workspace ws_;
   std::optional<dynamics::HybridSplit> split_;  ///< FD only
   std::unique_ptr<ShootingIntegrator> integrator_;
-  std::vector<Target> targets_;
-  std::vector<PoseError> errors_;
-  std::vector<std::pair<dynamics::SphereRef, dynamics::SphereRef>> pairs_;
-  std::vector<Index> jac_rows_, jac_cols_;
-  Eigen::VectorXd gradient_;  ///< scratch of sphere_distance
+  // The terms it shares with collocation: phase durations, targets, sphere pairs (every pair at
+  // every node), on the layout of its variables.
+  std::vector<OcpRobot> robots_;
+  Layout L_;
+  Kinematics kin_;
+  PhaseDurations durations_;
+  PoseTargets targets_;
+  SpherePairRows pairs_;
+  std::vector<Term*> terms_;
+  Sparsity jac_;  ///< continuity rows, then the terms', jac_first_[t] the first of term t
+  std::vector<Index> jac_first_;
   // The integration of every interval at cached_x_: x(h) per column, [dx/dx0, dx/du, dx/dh].
   bool cached_ = false;
   std::vector<Number> cached_x_;
