@@ -25,7 +25,7 @@ Tandem (Tandem's speed-up), as a markdown table with means for several problems.
 flags a Tandem t_opt more than 0.5 % above CasADi's (a worse local optimum, or a constraint
 screening left out).
 
-How the problem maps to the paper (eq. 10-17) and to planner/src/ocp.cpp, which it reproduces:
+How the problem maps to the paper (eq. 10-17) and to the collocation NLP of planner/src/ocp/, which it reproduces:
 - the OCP (12) for model INT (10, u = qdd), its system equations (12b) as trapezoidal defects
   over P free-time phases of N intervals; knot variables [q, qd, u] of all robots stacked, then
   the phase durations T_p in [1e-3, t_max];
@@ -176,7 +176,7 @@ def quaternion_error(E: ca.SX) -> ca.SX:
 
 
 # ---------------------------------------------------------------------------------------------
-# The NLP of planner/src/ocp.cpp, every constraint written out
+# The NLP of planner/src/ocp/ (its terms), every constraint written out
 
 
 @dataclass
