@@ -36,8 +36,7 @@ struct OcpRobot {
   Eigen::VectorXd qd0 = {};          ///< start velocities, size nv, within limits; empty: at rest
   /// Where the inverse kinematics of the guess starts (size nq); empty: q0, so that the guess
   /// moves the least. A replanner retries from the robot's home: a redundant robot's
-  /// configuration drifts in its null space goal after goal, and robot A, 84 goals into a soak,
-  /// was planned 12.9 s back to a pose 0.8 s away from home's side.
+  /// configuration drifts in its null space goal after goal.
   Eigen::VectorXd guess_seed = {};
 };
 
@@ -93,11 +92,8 @@ enum class Transcription {
   kTrapezoidal,  ///< direct collocation (DC), trapezoidal defects
   /// DC, Hermite-Simpson (compressed: the midpoint state from the cubic through both knots,
   /// one control variable more per interval); with INT it integrates a piecewise-quadratic
-  /// acceleration exactly. Not the default: measured against trapezoidal (release, one
-  /// thread), robot A 53 -> 84 ms, waypoints 201 -> 251 ms, two robots 0.42 -> 1.36 s, the
-  /// cooperative panel 0.83 -> 1.18 s (22 instead of 25 iterations), t_opt 0.06-0.12 % lower
-  /// because the acceleration quadratic is bounded at knots and midpoints only: between them it
-  /// bulges up to 12 % beyond the limits (verification reports it).
+  /// acceleration exactly. Not the default: slower, and its acceleration is bounded at knots
+  /// and midpoints only, bulging beyond the limits between them (docs/design.md).
   kHermiteSimpson,
   /// The paper's SA: multiple shooting, a constant control per interval integrated by CVODES
   /// with sensitivities; limited-memory Hessian, one robot.
@@ -157,28 +153,20 @@ struct OcpSettings {
   int max_iterations = 500;
   /// Ipopt's initial barrier parameter mu_init. 1e-3 rather than Ipopt's 0.1: the initial guess
   /// (inverse kinematics, bang-bang times) is close enough that a small barrier does not push
-  /// it away first. Measured: robot A point-to-point 136 -> 67 ms, waypoints 1112 -> 486 ms,
-  /// two robots 1824 -> 825 ms, t_opt equal to 1e-5 relative.
+  /// it away first (about twice as fast, docs/design.md).
   double barrier_init = 1e-3;
   /// mu_init of the screening rounds after the first, which start from the last solution and
   /// its multipliers.
   double warm_barrier_init = 1e-6;
-  /// mu_init of OcpSolver::resolve, which starts from the accepted solution. Measured in the
-  /// closed loop (tandem bench replan, robot A): 1e-6 12.1 ms median, 1e-8 8.3 ms, 1e-9 and
-  /// 1e-10 11.7-11.9 ms, 1e-4 25 ms.
+  /// mu_init of OcpSolver::resolve, which starts from the accepted solution (the fastest
+  /// re-solves of `tandem bench replan`, docs/design.md).
   double resolve_barrier_init = 1e-8;
-  /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 6 = QAMD. Measured against
-  /// Ipopt's automatic choice (7, which picks METIS here): cooperative panel 150 -> 60 ms per
-  /// iteration, robot A 88 -> 81 ms, waypoints 693 -> 637 ms, two robots 1156 -> 914 ms, same
-  /// iterations and t_opt (PORD, 4, was slower on all but the panel).
+  /// MUMPS's fill-reducing ordering (Ipopt's mumps_pivot_order): 6 = QAMD, faster than Ipopt's
+  /// automatic choice (METIS here) on every shipped problem (docs/design.md).
   int mumps_pivot_order = 6;
-  /// Tandem's LDL^T (supernodal, Bunch-Kaufman pivots within its fronts, nested dissection for
-  /// the larger matrices) against MUMPS on the same problems, Release, one thread: robot A's
-  /// point-to-point solve 44 -> 11 ms, waypoints 159 -> 37, two robots 280 -> 73, the panel
-  /// 570 -> 190 ms (bench/README.md has the runs). With the quasi-Newton Hessian (always with
-  /// FD and multiple shooting) it was 10-40 % faster too, but robot A's FD reach hit the
-  /// iteration limit after a change of rounding in the factorization (MUMPS's threshold pivoting
-  /// converges there): kAuto keeps MUMPS for those.
+  /// Tandem's LDL^T is about 4x faster than MUMPS with the exact Hessian (bench/README.md); with
+  /// the quasi-Newton one (FD, multiple shooting) MUMPS's threshold pivoting converged where a
+  /// change of rounding made robot A's FD reach hit the iteration limit: kAuto keeps MUMPS there.
   LinearSolver linear_solver = LinearSolver::kAuto;
   /// CVODES settings of multiple shooting (the integration of each interval).
   ShootingSettings shooting;
@@ -194,17 +182,15 @@ struct OcpSettings {
   bool inter_robot_collision = true;
   double collision_margin = 0.0;  ///< m, the least distance between sphere surfaces
   /// m by which a start may come closer than the margin: a replanner's starts are measured
-  /// states, which track plans that run along active sphere constraints a little inside them
-  /// (robot A ended a goal 0.06 mm inside, and its next goal was refused). Knots after the start
-  /// keep the margin.
+  /// states, which track plans that run along active sphere constraints a little inside them.
+  /// Knots after the start keep the margin.
   double start_overlap = 0.0;
   /// The velocity and acceleration limits the OCP keeps at the knots, as a fraction of the
   /// robots': below 1 it leaves room for the velocities trapezoidal collocation lets bulge
-  /// between knots (up to 6 % measured on re-solves) and for tracking errors.
+  /// between knots and for tracking errors.
   double limit_scale = 1.0;
-  /// rad or m the collocation knots after the start keep inside the position limits: between knots
-  /// the trajectory bulges past what the knots keep (6e-5 rad measured, by which a replanner's
-  /// verification refused plans of robot B when its shoulder had drifted onto its limit).
+  /// rad or m the collocation knots after the start keep inside the position limits: between
+  /// knots the trajectory bulges past what the knots keep.
   double position_margin = 0.0;
   /// Pairs enter the NLP where the trajectory brings them closer than this (m); a solve that
   /// brings other pairs within half of it is repeated with them, at most max_screening_rounds
@@ -222,8 +208,7 @@ struct OcpSettings {
   /// s: a cold solve whose intervals come out longer is solved again on a finer grid, from its
   /// solution (<= 0: no limit); so is one that verification finds violating a constraint
   /// between knots (twice the intervals), at most max_refinements times, each phase up to
-  /// max_phase_intervals. Long plans keep the accuracy of short ones: a 12 s plan on 40
-  /// intervals passed its arm through itself between knots.
+  /// max_phase_intervals. Long plans keep the accuracy of short ones.
   double max_interval = 0.1;
   int max_refinements = 2;
   int max_phase_intervals = 160;
@@ -284,12 +269,9 @@ struct OcpSolution {
 OcpSolution solve_ocp(const OcpProblem& problem, const OcpSettings& settings = {});
 
 /// Tunes glibc's allocator for a process that solves: MUMPS allocates and frees its work arrays
-/// at every factorization; above the mmap threshold each one is mapped fresh and faulted in page
-/// by page. Keeping them on the heap measured 63k -> 5k page faults and 8 % less CPU on the
-/// cooperative panel solve. It also faults in 32 MB of heap up front (the real-time practice of
-/// prefaulting), so that the first solve of the process takes no page faults of its own data:
-/// robot A's point-to-point 526 -> ~95 (the rest: code pages), its solve 14.1 -> 12.9 ms
-/// (medians of 20 fresh processes); the cooperative panel's 2692 -> ~75. Call it once, at the
+/// at every factorization, which above the mmap threshold are mapped fresh and faulted in page
+/// by page; and faults in 32 MB of heap up front (the real-time practice of prefaulting), so that
+/// the first solve takes no page faults of its own data (docs/design.md). Call it once, at the
 /// start of main.
 void keep_solver_memory_on_heap();
 
