@@ -169,10 +169,10 @@ class TermCheck {
 };
 
 // Every term of a scenario's NLP at `points` random points near its guess (seeded), every row
-// of the NLP a term's. Returns the names of the terms that have rows or a cost, for the callers' checks.
+// of the NLP a term's. Returns the names of the terms that have rows or a cost, for the callers'
+// checks.
 std::set<std::string> check_terms(const std::string& name, int intervals,
-                                  const std::function<void(Scenario&)>& edit = {},
-                                  int points = 1) {
+                                  const std::function<void(Scenario&)>& edit = {}, int points = 1) {
   Scenario s =
       load_scenario(std::string(TANDEM_SOURCE_DIR) + "/config/scenarios/" + name + ".yaml");
   s.settings.intervals = intervals;
