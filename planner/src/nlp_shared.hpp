@@ -4,10 +4,6 @@
 #include <IpTNLP.hpp>
 #include <vector>
 
-#include "ocp/term.hpp"
-#include "tandem/planner/ocp.hpp"
-#include "tandem/planner/pose_error.hpp"
-
 namespace tandem::planner::internal {
 
 /// The sparsity computed once (rows, cols) into Ipopt's arrays of nele entries.

@@ -8,26 +8,18 @@
 #include <IpTNLP.hpp>
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdlib>
 #include <iterator>
 #include <limits>
 #include <mutex>
-#include <numeric>
-#include <sstream>
 
 #include "nlp_shared.hpp"
 #include "ocp/collocation_nlp.hpp"
 #include "ocp_setup.hpp"
 #include "shooting_nlp.hpp"
-#include "tandem/dynamics/collision.hpp"
 #include "tandem/dynamics/error.hpp"
-#include "tandem/dynamics/hybrid_dynamics.hpp"
-#include "tandem/dynamics/hybrid_dynamics_derivatives.hpp"
 #include "tandem/dynamics/kinematics.hpp"
 #include "tandem/kkt/ldlt.hpp"
-#include "tandem/planner/obstacle_filter.hpp"
-#include "tandem/planner/pose_error.hpp"
 #include "tandem/planner/reachability.hpp"
 #include "tandem/planner/verification.hpp"
 

@@ -73,6 +73,8 @@ class ForwardDynamicsDefects : public Term {
   /// Robot r's accelerations at (q, qd, u).
   const Eigen::VectorXd& dynamics(size_t r, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                   const Eigen::VectorXd& u);
+  /// Whether robot r's joint j is a platform joint (driven by acceleration, not effort).
+  bool is_platform(size_t r, int j) const { return split_[r].is_platform(j); }
   /// The guess: the controls that give the accelerations held in the u slots of x.
   void controls_from_accelerations(Number* x);
 

@@ -44,7 +44,6 @@ CollocationNlp::CollocationNlp(const OcpProblem& problem, const OcpSettings& set
       knot_hessian_(L_) {
   for (int p = 0; p < L_.phases(); ++p)
     for (int k = L_.pk(p); k < L_.pk(p + 1); ++k) interval_phase_.push_back(p);
-  for (const auto& r : robots_) split_.emplace_back(*r.robot->model, r.robot->platform_joints);
   n_ = L_.h0 + L_.K + (L_.um0 >= 0 ? L_.K * L_.nt : 0);
   if (settings.model == DynamicsModel::kForwardDynamics) {
     auto fd = std::make_unique<ForwardDynamicsDefects>(problem, L_);
@@ -150,6 +149,8 @@ void CollocationNlp::build_structure() {
   std::vector<std::vector<int>> knots(knot_order.size());
   for (size_t t = 0; t < knot_order.size(); ++t) {
     knot_order[t]->hessian_knots(knots[t]);
+    std::sort(knots[t].begin(), knots[t].end());
+    knots[t].erase(std::unique(knots[t].begin(), knots[t].end()), knots[t].end());
     hessian_knots_.insert(hessian_knots_.end(), knots[t].begin(), knots[t].end());
   }
   std::sort(hessian_knots_.begin(), hessian_knots_.end());
@@ -158,7 +159,7 @@ void CollocationNlp::build_structure() {
   knot_terms_.resize(hessian_knots_.size());
   for (size_t i = 0; i < hessian_knots_.size(); ++i) {
     for (size_t t = 0; t < knot_order.size(); ++t)
-      if (std::find(knots[t].begin(), knots[t].end(), hessian_knots_[i]) != knots[t].end())
+      if (std::binary_search(knots[t].begin(), knots[t].end(), hessian_knots_[i]))
         knot_terms_[i].push_back(knot_order[t]);
     KnotHessian::declare(L_, hessian_knots_[i], hess_);
   }
@@ -176,8 +177,8 @@ void CollocationNlp::set_active(std::vector<CollisionRow> rows) {
     if (a.pair < P) {
       pair_rows.push_back({row, a.knot, a.pair});
     } else {
-      const int c = a.pair - P;
-      obstacle_rows.push_back({row, a.knot, c / obstacles_->boxes(), c % obstacles_->boxes()});
+      const auto [sphere, box] = obstacle_candidate(a.pair);
+      obstacle_rows.push_back({row, a.knot, sphere, box});
     }
   }
   pairs_->set_rows(std::move(pair_rows));
@@ -201,9 +202,7 @@ std::vector<CollocationNlp::CollisionRow> CollocationNlp::close_pairs(const Numb
     // The boxes within the same distance beyond obstacle_margin.
     for (size_t s = 0; s < obstacles_->spheres().size(); ++s) {
       obstacles_->boxes_near(s, threshold, near_boxes_);
-      for (const std::uint32_t b : near_boxes_)
-        rows.push_back(
-            {k, static_cast<int>(pairs.size() + s * static_cast<size_t>(obstacles_->boxes()) + b)});
+      for (const std::uint32_t b : near_boxes_) rows.push_back({k, obstacle_candidate(s, b)});
     }
   }
   return rows;
@@ -212,13 +211,11 @@ std::vector<CollocationNlp::CollisionRow> CollocationNlp::close_pairs(const Numb
 double CollocationNlp::least_clearance(const std::vector<CollisionRow>& rows, const Number* x) {
   double least = std::numeric_limits<double>::infinity();
   int knot = -1;
-  const auto P = static_cast<int>(pairs_->pairs().size());
   for (const CollisionRow& row : rows) {
     if (row.knot != knot && !kin_.set(x, knot = row.knot)) return -least;
-    if (row.pair >= P) {
-      const int c = row.pair - P;
-      least = std::min(least, obstacles_->clearance(static_cast<size_t>(c / obstacles_->boxes()),
-                                                    c % obstacles_->boxes()));
+    if (is_obstacle(row)) {
+      const auto [sphere, box] = obstacle_candidate(row.pair);
+      least = std::min(least, obstacles_->clearance(static_cast<size_t>(sphere), box));
     } else {
       least = std::min(least, pairs_->separation(pairs_->pairs()[static_cast<size_t>(row.pair)]) -
                                   settings_.collision_margin);

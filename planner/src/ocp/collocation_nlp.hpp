@@ -159,6 +159,15 @@ class CollocationNlp : public Ipopt::TNLP {
   bool is_obstacle(const CollisionRow& row) const {
     return row.pair >= static_cast<int>(pairs_->pairs().size());
   }
+  /// An obstacle row's candidate as (sphere, box) and back.
+  std::pair<int, int> obstacle_candidate(int pair) const {
+    const int c = pair - static_cast<int>(pairs_->pairs().size());
+    return {c / obstacles_->boxes(), c % obstacles_->boxes()};
+  }
+  int obstacle_candidate(size_t sphere, std::uint32_t box) const {
+    return static_cast<int>(pairs_->pairs().size() +
+                            sphere * static_cast<size_t>(obstacles_->boxes()) + box);
+  }
   const Eigen::VectorXd& phase_start(size_t r, int p) const {
     return p == 0 ? robots_[r].q0 : q_goal_[r][static_cast<size_t>(p - 1)];
   }
@@ -176,7 +185,6 @@ class CollocationNlp : public Ipopt::TNLP {
   int n_ = 0, m_ = 0, grasp_row0_ = 0, collision_row0_ = 0;
   Kinematics kin_;
   KnotHessian knot_hessian_;
-  std::vector<dynamics::HybridSplit> split_;  ///< per robot, its platform joints
   // The terms.
   std::unique_ptr<Term> defects_;
   ForwardDynamicsDefects* fd_ = nullptr;  ///< defects_ with the FD model

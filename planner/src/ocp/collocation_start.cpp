@@ -29,7 +29,7 @@ bool CollocationNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Num
         x_u[iq + L_.nt] = fixed ? v : v_max;
         // FD drives the arm joints by effort, INT every joint by acceleration.
         const double u_max =
-            fd() && !split_[r].is_platform(j) ? joint.effort_limit : settings_.limit_scale * acc[j];
+            fd() && !fd_->is_platform(r, j) ? joint.effort_limit : settings_.limit_scale * acc[j];
         // A re-solve starts with the control the plan in force has there (start_u_).
         const bool held = k == 0 && !start_u_.empty();
         const auto iu = static_cast<size_t>(L_.offset[r] + j);

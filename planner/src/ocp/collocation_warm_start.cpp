@@ -143,7 +143,7 @@ std::vector<CollocationNlp::CollisionRow> CollocationNlp::shift_from(const Snaps
     for (int j = 0; j < L_.nv[r]; ++j) {
       const double limit = settings_.limit_scale * robots_[r].robot->acceleration_limits[j];
       Number& u = start_u_[static_cast<size_t>(L_.offset[r] + j)];
-      if (!fd() || split_[r].is_platform(j)) u = std::clamp(u, -limit, limit);
+      if (!fd() || fd_->is_platform(r, j)) u = std::clamp(u, -limit, limit);
     }
   return rows;
 }
