@@ -17,6 +17,7 @@
 #include "commands.hpp"
 #include "tandem/description/yaml.hpp"
 #include "tandem/dynamics/error.hpp"
+#include "tandem/planner/daemon.hpp"
 #include "tandem/planner/goal_sampler.hpp"
 #include "tandem/planner/multistart.hpp"
 #include "tandem/planner/obstacle_filter.hpp"
@@ -43,6 +44,9 @@ struct SweepOptions {
   int threads = 1;
   double time_limit = 5.0;  ///< s per cold solve, the daemon's cold_time_limit
   bool daemon = false;      ///< the daemon's settings (planner::replanning) and tolerances
+  /// With daemon: the planner YAML whose `replan:` cold search (cold_starts, cold_threads,
+  /// cold_search_time) the sweep's search column runs; empty: ReplannerSettings' defaults.
+  std::string planner;
   std::string csv, dump;
   /// The figures to reach (a regression set's `figures:`), NaN for none: the share of goals
   /// verified from the last goal (first guess), the share within 1 % of the best of K starts,
@@ -54,13 +58,18 @@ struct SweepOptions {
 // seed, starts, time limit, and the figures to reach.
 void load_set(const std::string& file, SweepOptions& o) {
   const description::YamlField root = description::YamlField::load_file(file);
-  root.allow_keys({"scenario", "count", "seed", "starts", "time_limit", "daemon", "figures"});
+  root.allow_keys(
+      {"scenario", "count", "seed", "starts", "time_limit", "daemon", "planner", "figures"});
   o.scenario = (fs::path(file).parent_path() / root["scenario"].as_string()).string();
   o.count = root["count"].as_int(1, 1000000);
   o.seed = static_cast<unsigned>(root["seed"].as_int(0));
   if (auto v = root.optional("starts")) o.starts = v->as_int(0, 1000);
   if (auto v = root.optional("time_limit")) o.time_limit = v->as_double(0.0, 3600.0);
   if (auto v = root.optional("daemon")) o.daemon = v->as_bool();
+  if (auto v = root.optional("planner")) {
+    o.planner = (fs::path(file).parent_path() / v->as_string()).string();
+    o.daemon = true;
+  }
   if (auto f = root.optional("figures")) {
     f->allow_keys({"verified", "within_best", "p95_over_median", "p95_time"});
     if (auto v = f->optional("verified")) o.verified = v->as_double(0.0, 1.0);
@@ -288,7 +297,10 @@ int sweep(const SweepOptions& options) {
   const std::vector<Eigen::VectorXd> home = at;
   Column chain, retry, from_home, multistart, search;
   int rescued = 0, within = 0, compared = 0, search_within = 0, search_compared = 0;
-  const planner::ReplannerSettings daemon;  // its cold search
+  // Its cold search: the planner YAML's, or the defaults.
+  const planner::ReplannerSettings daemon =
+      options.planner.empty() ? planner::ReplannerSettings{}
+                              : planner::load_planner_config(options.planner).replan;
   std::vector<std::string> failures;
   planner::OcpSolver solver(settings);
   for (int g = 0; g < options.count; ++g) {
@@ -338,12 +350,13 @@ int sweep(const SweepOptions& options) {
         const planner::StartOutcome& first_start = r.starts.front();
         best.reason = "no start verified";
         best.words = first_start.message;
-        for (const auto& f : first_start.failures)
-          best.words += (best.words.empty() ? "" : "; ") + f.words;
+        if (!first_start.refusal.empty())
+          best.words += (best.words.empty() ? "" : "; ") + first_start.refusal;
       }
     }
-    // The daemon's cold search (--daemon): its guesses, two at a time, while it has time
-    // (Replanner::plan_goal), the random ones drawn from other seeds than multi-start's.
+    // The daemon's cold search (--daemon): its guesses, two at a time, within the goal's
+    // budget and, once a plan passes, its search time (search_guesses, as Replanner::
+    // plan_goal), the random ones drawn from other seeds than multi-start's.
     Outcome searched;
     OcpSolution searched_plan;
     if (options.daemon) {
@@ -351,8 +364,10 @@ int sweep(const SweepOptions& options) {
       m.starts = daemon.cold_starts;
       m.threads = daemon.cold_threads;
       m.seed = ~(options.seed + static_cast<unsigned>(g));
-      m.solve_time_limit = options.time_limit;
-      m.search_time = daemon.cold_search_time;
+      m.time_budget = options.time_limit;  // for all its guesses, as the daemon's goal budget
+      m.search_time = options.time_limit > 0.0
+                          ? std::min(daemon.cold_search_time, options.time_limit)
+                          : daemon.cold_search_time;
       m.tolerances = tolerances;
       planner::MultiStartResult r = planner::solve_multistart(problem, settings, m);
       searched = outcome_of(problem, settings, tolerances, r.best);
@@ -511,8 +526,8 @@ int sweep(const SweepOptions& options) {
 int bench_goals(const Args& args) {
   const char* usage =
       "usage: tandem bench goals SCENARIO.yaml [--count N] [--seed S] [--starts K] [--threads T] "
-      "[--time-limit S] [--daemon] [--csv FILE] [--dump DIR] | tandem bench goals --set SET.yaml "
-      "[options]\n";
+      "[--time-limit S] [--daemon] [--planner PLANNER.yaml] [--csv FILE] [--dump DIR] | tandem "
+      "bench goals --set SET.yaml [options]\n";
   SweepOptions o;
   auto count = [&](size_t& i, int least) {
     const std::string& text = args[++i];
@@ -540,6 +555,9 @@ int bench_goals(const Args& args) {
     } else if (args[i] == "--set" && value) {
       load_set(args[++i], o);
     } else if (args[i] == "--daemon") {
+      o.daemon = true;
+    } else if (args[i] == "--planner" && value) {
+      o.planner = args[++i];
       o.daemon = true;
     } else if (args[i] == "--csv" && value) {
       o.csv = args[++i];

@@ -22,7 +22,7 @@ commands:
                              over 10 seeded random reachable targets, and the cooperative panel;
                              --shooting adds the SA+FD row (multiple shooting, FD), minutes
   bench goals SCENARIO.yaml [--count N] [--seed S] [--starts K] [--threads T]
-              [--time-limit S] [--daemon] [--csv FILE] [--dump DIR]
+              [--time-limit S] [--daemon] [--planner PLANNER.yaml] [--csv FILE] [--dump DIR]
                              a goal sweep: N seeded random reachable goals, each solved from where
                              the last one left the robots, from the start, and by K-start
                              multi-start; success rate, failures by reason, t_opt, solve time,

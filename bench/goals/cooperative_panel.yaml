@@ -8,7 +8,8 @@ count: 100
 seed: 1
 starts: 8
 time_limit: 5.0     # s per cold solve, the daemon's cold_time_limit
+planner: ../../config/planner/cooperative.yaml  # the daemon's settings, tolerances and cold search
 figures:            # to reach (Release, one thread, OPENBLAS_NUM_THREADS=1)
-  verified: 0.99         # share of goals verified from the last goal, first guess
+  verified: 0.99         # share of goals the daemon's search verified from the last goal
   within_best: 0.90      # share of those within 1 % of the best t_opt of the 8 starts
   p95_time: 1.0          # s, cold solve (setup + Ipopt)

@@ -7,6 +7,7 @@ count: 100
 seed: 1
 starts: 8
 time_limit: 5.0
+planner: ../../config/planner/cooperative.yaml  # the daemon's settings, tolerances and cold search
 figures:
   verified: 0.99
   within_best: 0.90

@@ -141,6 +141,7 @@ struct OcpSolver::Impl {
   int dropped = 0;
   int stalls = 0;                           ///< of the last solve, each continued by MUMPS
   const std::atomic<bool>* stop = nullptr;  ///< set_stop
+  const std::atomic<std::int64_t>* cutoff = nullptr;  ///< set_cutoff
 
   // One Ipopt run of the NLP as it is; a stall of Tandem's LDL^T goes on with MUMPS from the
   // iterate it stalled at, with its multipliers.
@@ -248,6 +249,7 @@ struct OcpSolver::Impl {
                                        std::vector<Eigen::MatrixXd>(problem.robots.size()), wanted);
       nlp->deadline = coarse_nlp->deadline;
       nlp->stop = stop;
+      nlp->cutoff = cutoff;
       std::vector<Row> active = nlp->shift_from(coarse, 0.0, 0, /*refine=*/true);
       std::vector<Row> close = nlp->close_pairs(nlp->x_start.data(), settings.screening_distance);
       std::vector<Row> merged;
@@ -280,6 +282,9 @@ struct OcpSolver::Impl {
     solution.message = why;
   }
 
+  bool cut_off() const {
+    return cutoff && std::chrono::steady_clock::now().time_since_epoch().count() >= cutoff->load();
+  }
   bool fd() const { return settings.model == DynamicsModel::kForwardDynamics; }
   bool hs() const { return settings.transcription == Transcription::kHermiteSimpson; }
 
@@ -299,6 +304,7 @@ struct OcpSolver::Impl {
     solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
     if (status == Ipopt::User_Requested_Stop)
       solution.message = stop && stop->load() ? "stopped (the planner is stopping)"
+                         : cut_off()          ? "cut off (the search had its plan)"
                                               : "out of time (Ipopt stopped at the deadline)";
     else if (!solved)
       solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
@@ -320,6 +326,10 @@ OcpSolver::~OcpSolver() {
 
 void OcpSolver::set_stop(const std::atomic<bool>* stop) {
   impl_->stop = stop;
+}
+
+void OcpSolver::set_cutoff(const std::atomic<std::int64_t>* cutoff) {
+  impl_->cutoff = cutoff;
 }
 
 OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
@@ -364,6 +374,7 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   int iterations = 0, rounds = 0;
   s.nlp->deadline = deadline_after(setup, time_budget);
   s.nlp->stop = s.stop;
+  s.nlp->cutoff = s.cutoff;
   s.stalls = 0;
   const Ipopt::ApplicationReturnStatus status =
       s.solve_screened(active, false, s.settings.max_iterations, iterations, rounds);
@@ -521,6 +532,7 @@ OcpSolution OcpSolver::resolve(const std::vector<Eigen::VectorXd>& q0,
   const auto start = std::chrono::steady_clock::now();
   s.nlp->deadline = deadline_after(start, time_budget);
   s.nlp->stop = s.stop;
+  s.nlp->cutoff = s.cutoff;
   int iterations = 0, rounds = 0;
   s.stalls = 0;
   const Ipopt::ApplicationReturnStatus status =

@@ -630,119 +630,66 @@ void Replanner::solve_new_goal() {
       return;
     }
   }
-  // Two guesses, the robots' states and their homes (OcpRobot::guess_seed says why), solved at
-  // once on two threads (cold_threads; one after the other on one, the second only when the
-  // first fails): the better verified plan is kept, on solver_.
-  OcpProblem from_home = problem;
-  bool seeded = false;
-  for (size_t r = 0; r < robots_.size(); ++r)
-    if (robots_[r]->home) {
-      from_home.robots[r].guess_seed = *robots_[r]->home;
-      seeded = true;
-    }
-  struct Attempt {
-    OcpSolution s;
-    std::string error;
-    tandem::trajectory_t msg;
-    double spent = 0.0;  ///< s from the start of the first solve to this one's end
-  };
-  Attempt first, second;
+  // The guesses (multistart_seeds): the robots' states, their homes (OcpRobot::guess_seed says
+  // why), then random configurations around both, solved cold_threads at a time on spare_ and
+  // spare2_; once a plan passes, only while the search has taken less than cold_search_time
+  // (search_guesses). The shortest plan that passes ends on solver_.
   const double slack = start_utime >= 0 ? kLatency : 0.0;
   // The wall time since the solves began, what the robots' clock ran on meanwhile: a plan is
-  // published when every guess is done (the home guess's, done in 0.2 s and started 0.2 s later
+  // published when the search is done (the home guess's, done in 0.2 s and started 0.2 s later
   // while the other ran 5 s, had its start 4.9 s in the past and sent the simulated robot
   // through itself at 24 rad/s).
   const auto began = std::chrono::steady_clock::now();
   const auto wall = [began] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   };
-  const auto judge = [&](OcpSolver& solver, Attempt& a) {
+  const auto judge = [&](const OcpSolver& solver, const OcpSolution& plan,
+                         tandem::trajectory_t& msg) -> std::string {
     // The robots kept their clock running while it solved: the plan starts when it can arrive
     // (on the plan in force: at the knot it was solved for, which the budget kept it ahead of).
     const int64_t arrival = now_ + static_cast<int64_t>(std::llround((wall() + kLatency) * 1e6));
     const int64_t start = start_utime >= 0 ? start_utime : std::max(arrival, earliest);
-    if (a.s.status == OcpStatus::kSolved && arrival > start)
-      a.error = "solved too late for the robots in motion";
-    else
-      a.error = a.s.status == OcpStatus::kSolved ? check_plan(solver.problem(), a.s, start, a.msg)
-                                                 : a.s.message;
+    if (arrival > start) return "solved too late for the robots in motion";
+    return check_plan(solver.problem(), plan, start, msg);
   };
-  const bool parallel = seeded && settings_.cold_threads >= 2;
-  std::thread home_thread;
-  if (parallel)
-    home_thread = std::thread([&] {
-      second.s = spare_.solve(from_home, budget - slack);
-      second.spent = wall();
-    });
-  first.s = solver_.solve(problem, budget - slack);
-  first.spent = wall();
-  if (parallel) home_thread.join();
-  judge(solver_, first);
-  const bool stopping = stop_ && *stop_;
-  bool tried_home = parallel;
-  if (!parallel && seeded && !first.error.empty() && first.s.status != OcpStatus::kInvalidStart &&
-      first.spent < budget && !stopping) {
-    second.s = spare_.solve(from_home, budget - first.spent - slack);
-    second.spent = wall();
-    tried_home = true;
-  }
-  if (tried_home) judge(spare_, second);
-  // The home guess's plan when it alone verified, or verified with a shorter motion.
-  const bool home_wins = tried_home && second.error.empty() &&
-                         (!first.error.empty() || second.s.t_opt < first.s.t_opt);
-  if (home_wins) solver_.swap(spare_);
-  // Where the plan came from, and what the guesses before it said when they failed.
-  std::string failed = first.error.empty() ? "" : "from their states: " + first.error;
-  if (tried_home && !second.error.empty())
-    failed += (failed.empty() ? "" : "; ") + std::string("from their homes: ") + second.error;
-  std::string from = home_wins ? "a guess made at the robots' homes" : "";
-  Attempt won = home_wins ? second : first;
+  MultiStartOptions options;
+  options.time_budget = budget - slack;
+  options.search_time = std::min(settings_.cold_search_time, budget - slack);
+  options.stop = stop_;
+  std::vector<OcpSolver*> workers{&spare_};
+  if (settings_.cold_threads >= 2) workers.push_back(&spare2_);
+  const MultiStartResult r = search_guesses(
+      problem,
+      multistart_seeds(problem, settings_.cold_starts, static_cast<unsigned>(goal_id_),
+                       MultiStartOptions{}.spread),
+      solver_, workers, options, [&](const OcpSolver& solver, const OcpSolution& plan) {
+        tandem::trajectory_t msg;
+        return judge(solver, plan, msg);
+      });
+  // What the guesses before the plan (or all of them) said.
+  const auto words = [&](size_t k) {
+    const StartOutcome& o = r.starts[k];
+    return o.status == OcpStatus::kSolved ? o.refusal : o.message;
+  };
+  std::string failed;
   int more_guesses = 0;
-  // More guesses while the search has time, the shortest verified plan kept on solver_.
-  double spent = std::max(first.spent, second.spent);
-  if (first.s.status != OcpStatus::kInvalidStart && settings_.cold_starts > 2) {
-    const std::vector<std::vector<Eigen::VectorXd>> seeds =
-        multistart_seeds(problem, settings_.cold_starts, static_cast<unsigned>(goal_id_),
-                         MultiStartOptions{}.spread);
-    const double search = std::min(settings_.cold_search_time, budget - slack);
-    double pair = spent;  // s, what the last pair took
-    for (size_t k = 2; k < seeds.size() && spent + pair <= search && !(stop_ && *stop_);) {
-      Attempt more[2];
-      OcpSolver* solvers[2] = {&spare_, &spare2_};
-      const size_t count = std::min<size_t>(2, seeds.size() - k);
-      const auto run = [&](size_t i) {
-        OcpProblem p = problem;
-        for (size_t r = 0; r < p.robots.size(); ++r) p.robots[r].guess_seed = seeds[k + i][r];
-        more[i].s = solvers[i]->solve(p, budget - slack - spent);
-        more[i].spent = wall();
-      };
-      std::thread other;
-      if (count == 2 && settings_.cold_threads >= 2) other = std::thread(run, 1);
-      run(0);
-      if (other.joinable())
-        other.join();
-      else if (count == 2)
-        run(1);
-      const double before = spent;
-      for (size_t i = 0; i < count; ++i) {
-        spent = std::max(spent, more[i].spent);
-        judge(*solvers[i], more[i]);
-        if (more[i].error.empty() && (!won.error.empty() || more[i].s.t_opt < won.s.t_opt)) {
-          solver_.swap(*solvers[i]);
-          won = std::move(more[i]);
-          from = "guess " + std::to_string(k + i + 1) + " of " + std::to_string(seeds.size());
-        }
-      }
-      pair = spent - before;
-      k += count;
-      more_guesses += static_cast<int>(count);
-    }
+  const size_t tried = r.best_start >= 0 ? static_cast<size_t>(r.best_start) : r.starts.size();
+  for (size_t k = 0; k < tried; ++k) {
+    if (!r.starts[k].run) continue;
+    if (k < 2)
+      failed += (failed.empty() ? "" : "; ") +
+                std::string(k == 0 ? "from their states: " : "from their homes: ") + words(k);
+    else
+      ++more_guesses;
   }
   // The plan kept is published now: its start from the time the search took in all.
-  if (won.error.empty()) judge(solver_, won);
+  tandem::trajectory_t msg;
+  const std::string error = r.best_start >= 0 ? judge(solver_, r.best, msg)
+                            : failed.empty()  ? r.best.message
+                                              : failed;
+  const double spent = wall();
   cold_times_.push_back(spent);
-  const OcpSolution& s = won.s;
-  const std::string& error = won.error;
+  const OcpSolution& s = r.best;
   last_solve_ = s;
   // A goal planned from the robots in motion that ran out of its budget is tried again from
   // later on the plan in force, with twice the budget (map_replan_attempts times).
@@ -754,14 +701,18 @@ void Replanner::solve_new_goal() {
   }
   if (!error.empty()) {
     state_ = Status::FAILED;
-    status(state_, who + ": " + (tried_home ? failed : error) +
-                       (more_guesses > 0
+    status(state_, who + ": " + error +
+                       (r.best_start < 0 && more_guesses > 0
                             ? "; " + std::to_string(more_guesses) + " more guesses: none verified"
                             : ""));
     return;
   }
-  if (!first.error.empty()) report(who + ": planned from " + from + " (" + failed + ")");
-  const tandem::trajectory_t& msg = won.msg;
+  if (r.best_start > 0 && !failed.empty())
+    report(who + ": planned from " +
+           (r.best_start == 1 ? std::string("a guess made at the robots' homes")
+                              : "guess " + std::to_string(r.best_start + 1) + " of " +
+                                    std::to_string(r.starts.size())) +
+           " (" + failed + ")");
   solver_.accept();
   publish_plan(solver_.problem(), s, msg);
 }

@@ -3,6 +3,10 @@
 // LDL^T shares state between solves.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <thread>
+
 #include "tandem/dynamics/error.hpp"
 #include "tandem/planner/multistart.hpp"
 #include "tandem/planner/scenario.hpp"
@@ -68,13 +72,14 @@ TEST(MultiStart, ThreadsChangeNothing) {
       EXPECT_EQ(serial.starts[k].status, parallel.starts[k].status);
       EXPECT_EQ(serial.starts[k].iterations, parallel.starts[k].iterations);
       EXPECT_EQ(serial.starts[k].t_opt, parallel.starts[k].t_opt);
-      EXPECT_EQ(serial.starts[k].failures.size(), parallel.starts[k].failures.size());
+      EXPECT_EQ(serial.starts[k].refusal, parallel.starts[k].refusal);
     }
     EXPECT_EQ(serial.best_start, parallel.best_start);
   }
 }
 
-// Seeds of one's own go first; a time budget spent leaves starts unrun; bad options are refused.
+// Seeds of one's own go first; a time budget spent leaves starts unrun but the first; bad options
+// are refused.
 TEST(MultiStart, SeedsBudgetAndBadOptions) {
   const Scenario scenario = shipped("robot_a_point_to_point");
   MultiStartOptions options;
@@ -84,9 +89,13 @@ TEST(MultiStart, SeedsBudgetAndBadOptions) {
   const MultiStartResult r = solve_multistart(scenario.problem, scenario.settings, options);
   ASSERT_EQ(r.starts.size(), 3u);
   EXPECT_EQ(r.best_start, -1);
-  for (const StartOutcome& s : r.starts) {
-    EXPECT_FALSE(s.run);
-    EXPECT_EQ(s.message, "not run: the time budget was spent");
+  // The first start runs and says it is out of time; the others are not run.
+  EXPECT_TRUE(r.starts[0].run);
+  EXPECT_EQ(r.starts[0].message.rfind("out of time", 0), 0u) << r.starts[0].message;
+  EXPECT_EQ(r.best.message, r.starts[0].message);
+  for (size_t k = 1; k < r.starts.size(); ++k) {
+    EXPECT_FALSE(r.starts[k].run);
+    EXPECT_EQ(r.starts[k].message, "not run: the time budget was spent");
   }
   options.time_budget = 0.0;
   options.seeds = {{Eigen::VectorXd::Zero(3)}};
@@ -96,6 +105,71 @@ TEST(MultiStart, SeedsBudgetAndBadOptions) {
   options.seeds.clear();
   options.threads = 0;
   EXPECT_THROW(solve_multistart(scenario.problem, scenario.settings, options), Error);
+}
+
+// The search on the caller's solvers: the kept plan ends on `best`; once a plan is kept within a
+// (here spent) search time no more starts begin; until one is kept they go on; a start from an
+// invalid start ends the search.
+TEST(SearchGuesses, KeepsItsPlanOnBestAndStopsAtTheSearchTime) {
+  const Scenario scenario = shipped("robot_a_point_to_point");
+  const auto seeds = multistart_seeds(scenario.problem, 4, 1, 0.5);
+  OcpSolver best(scenario.settings), worker(scenario.settings);
+  MultiStartOptions options;
+  options.search_time = 1e-9;
+  int checked = 0;
+  const PlanCheck pass = [&](const OcpSolver&, const OcpSolution&) {
+    ++checked;
+    return std::string();
+  };
+  MultiStartResult r = search_guesses(scenario.problem, seeds, best, {&worker}, options, pass);
+  ASSERT_EQ(r.best_start, 0);
+  EXPECT_EQ(checked, 1);
+  EXPECT_EQ(best.problem().robots[0].q0, scenario.problem.robots[0].q0);
+  EXPECT_EQ(r.best.t_opt, r.starts[0].t_opt);
+  for (size_t k = 1; k < seeds.size(); ++k) {
+    EXPECT_FALSE(r.starts[k].run);
+    EXPECT_EQ(r.starts[k].message, "not run: the time budget was spent");
+  }
+  // None passes: every guess is solved, and the first start's solution is the result.
+  const PlanCheck refuse = [](const OcpSolver&, const OcpSolution&) {
+    return std::string("refused by the test");
+  };
+  r = search_guesses(scenario.problem, seeds, best, {&worker}, options, refuse);
+  EXPECT_EQ(r.best_start, -1);
+  for (const StartOutcome& o : r.starts) {
+    EXPECT_TRUE(o.run);
+    EXPECT_EQ(o.refusal, "refused by the test");
+    EXPECT_FALSE(o.verified());
+  }
+  EXPECT_EQ(r.best.t_opt, r.starts[0].t_opt);
+  // An invalid start: the first start says so and no other runs.
+  OcpProblem beyond = scenario.problem;
+  beyond.robots[0].q0[3] = scenario.robots[0]->model->upper_limits()[3] + 1.0;
+  r = search_guesses(beyond, seeds, best, {&worker}, options, pass);
+  EXPECT_EQ(r.best_start, -1);
+  EXPECT_EQ(r.starts[0].status, OcpStatus::kInvalidStart);
+  EXPECT_EQ(r.best.status, OcpStatus::kInvalidStart);
+  for (size_t k = 1; k < seeds.size(); ++k) EXPECT_FALSE(r.starts[k].run);
+}
+
+// A solver's cutoff, moved by another thread, stops its solve at Ipopt's next iteration and
+// says why; set back to null it solves as before.
+TEST(SearchGuesses, ACutoffStopsASolve) {
+  const Scenario scenario = shipped("cooperative_panel");
+  OcpSolver solver(scenario.settings);
+  std::atomic<std::int64_t> cutoff{
+      std::chrono::steady_clock::time_point::max().time_since_epoch().count()};
+  solver.set_cutoff(&cutoff);
+  std::thread cut([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    cutoff = std::chrono::steady_clock::now().time_since_epoch().count();
+  });
+  const OcpSolution s = solver.solve(scenario.problem, 0.0);
+  cut.join();
+  EXPECT_EQ(s.status, OcpStatus::kSolverFailed);
+  EXPECT_EQ(s.message, "cut off (the search had its plan)");
+  solver.set_cutoff(nullptr);
+  EXPECT_EQ(solver.solve(scenario.problem, 0.0).status, OcpStatus::kSolved);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <IpTNLP.hpp>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -48,6 +49,9 @@ class CollocationNlp : public Ipopt::TNLP {
   bool stalled = false;
   /// And at the first iteration after this is set (OcpSolver::set_stop), if not null.
   const std::atomic<bool>* stop = nullptr;
+  /// And at the first iteration after this steady-clock time (ticks), if not null
+  /// (OcpSolver::set_cutoff).
+  const std::atomic<std::int64_t>* cutoff = nullptr;
   /// Every term's writes are compared with its declaration (Entries); on in debug builds.
   bool check_terms = kCheckTerms;
 

@@ -8,6 +8,7 @@
 // collisions (self and inter-robot) and cooperative grasps. Hermite-Simpson and multiple
 // shooting build on it.
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -310,6 +311,10 @@ class OcpSolver {
   void swap(OcpSolver& other) noexcept { impl_.swap(other.impl_); }
   /// Solves stop at Ipopt's next iteration once *stop is set (a stopping daemon); null: never.
   void set_stop(const std::atomic<bool>* stop);
+  /// Solves stop at Ipopt's next iteration once std::chrono::steady_clock's ticks reach
+  /// *cutoff, which another thread may move (a search that has kept a plan cuts the guesses
+  /// still running at its search time); null: never.
+  void set_cutoff(const std::atomic<std::int64_t>* cutoff);
 
  private:
   struct Impl;

@@ -111,16 +111,13 @@ struct ReplannerSettings {
   /// rad/s or m/s, every joint: the goal is reached at rest (and a one-waypoint goal the robots
   /// rest on needs no solve); above the noise of measured velocities.
   double goal_velocity_tolerance = 5e-3;
-  /// A new goal is solved from two guesses (the robots' states, their homes): at once on two
-  /// threads (2), or the second only when the first fails (1). The better verified plan wins.
+  /// A new goal is solved from up to cold_starts guesses (multistart_seeds: the robots' states,
+  /// their homes, then random configurations around both), cold_threads (1 or 2) at a time;
+  /// once a plan passes, only while the search has taken less than cold_search_time s (within
+  /// the goal's budget), and guesses still running then are cut (search_guesses): from one
+  /// guess Ipopt ends in the optimum nearest it. The shortest plan that passes wins.
   int cold_threads = 2;
-  /// Then more guesses (multistart_seeds: random configurations around the states and the
-  /// homes), two at a time, while the goal's solves have taken less than cold_search_time (s;
-  /// and within the goal's budget), up to cold_starts guesses in all: from one guess Ipopt ends
-  /// in the optimum nearest it, and robot A's goals, a tenth of a second a pair, were 2-125 %
-  /// longer than the best of 8 guesses on a third of random goals. The panel's goals, a second a
-  /// pair, get none.
-  int cold_starts = 8;
+  int cold_starts = 16;
   double cold_search_time = 0.5;
   double settle_time = 1.0;       ///< s after a plan's end for the robots to reach the goal
   double status_period = 1.0;     ///< s of robot time between status messages when nothing happens
