@@ -41,19 +41,15 @@
 
 namespace tandem::planner {
 
-/// `s` as the replanner solves it: within 95 % of the velocity and acceleration limits, the
-/// true ones a margin for the velocities that bulge between knots and for tracking errors (and
-/// 1 mrad or mm inside the position limits, for the positions that bulge), with
-/// starts (measured states) allowed 2 mm inside the sphere margin, and re-solves capped at 12
-/// iterations: on the plan they take 0-2, and the rare one that needs more keeps the plan in
-/// force rather than run late (robot A, tandem bench replan: p99 30-35 ms with 30, 13-21 ms
-/// with 12, the goals reached alike); the daemon's tolerances (VerificationTolerances{}) and a
-/// posture term, so that goal after goal the robots do not drift in their null spaces.
+/// `s` as the replanner solves it: within 95 % of the velocity and acceleration limits and 1
+/// mrad or mm inside the position limits (a margin for what bulges between knots and for
+/// tracking errors), starts allowed 2 mm inside the sphere margin, re-solves capped at 12
+/// iterations (one that needs more keeps the plan in force rather than run late), the daemon's
+/// tolerances and a posture term against null-space drift (docs/design.md, "replanner").
 OcpSettings replanning(OcpSettings s);
 
 /// What one message may ask of the planner (the planner YAML's `limits:`), checked before any
-/// work on it: a goal of 1500 waypoints took a minute and GBs before (inverse kinematics and the
-/// NLP for every waypoint).
+/// work on it: inverse kinematics and the NLP grow with every waypoint and pose.
 struct InputLimits {
   int max_message_bytes = 4 << 20;  ///< any message (a map of 1M single voxels takes 2.3 MB)
   int max_string_bytes = 256;       ///< any string of a message: ids, names, frames
@@ -71,9 +67,8 @@ struct ReplannerSettings {
   double period = 0.05;              ///< s of robot time between re-solves
   double deadline_fraction = 0.8;    ///< a re-solve may take this fraction of the period (wall)
   double cold_time_limit = 5.0;      ///< s of wall time for the solve of a new goal
-  /// s: no re-solve when less remains of the plan's current phase; the plan runs out instead.
-  /// Near a phase's end few intervals are left to absorb a tracking error: measured (robot A),
-  /// the re-solves of the last 0.25 s took 6-30 iterations, those before 1-2.
+  /// s: no re-solve when less remains of the plan's current phase; the plan runs out instead
+  /// (near a phase's end few intervals are left to absorb a tracking error).
   double min_horizon = 0.25;
   /// s: a robot whose newest state is older (than the newest state of all robots, and, with a
   /// clock, than the planner's time now) is not planned for; and a state measured more than this
@@ -95,11 +90,9 @@ struct ReplannerSettings {
   int refusals_per_second = 10;
   InputLimits limits;
   /// Tracking errors within these bands (rad or m, rad/s or m/s, per joint) are the tracking
-  /// controller's: a re-solve starts from the plan's own state, plus only what lies beyond them.
-  /// Fed back whole, the controller's few mrad made every cooperative re-solve run out of time
-  /// (the interior point creeps 1e-3 a step off the acceleration bounds it must leave) and the
-  /// new plan's reference jump by the error at its start; a disturbance beyond the band is
-  /// planned from. Measured (tandem bench replan): robot A tracks within 2e-4 rad, 2e-3 rad/s.
+  /// controller's: a re-solve starts from the plan's own state, plus only what lies beyond them
+  /// (fed back whole, the controller's few mrad made cooperative re-solves run out of time); a
+  /// disturbance beyond the band is planned from.
   double position_band = 2e-3;
   double velocity_band = 2e-2;
   /// A measured position beyond a joint limit by at most this (rad or m), or a velocity beyond
@@ -124,16 +117,15 @@ struct ReplannerSettings {
   int max_message_bytes = 65000;  ///< a plan must fit one UDP datagram
   /// How map messages become obstacles (floor, self filter, size limits); the self filter is
   /// made from the robots' newest states and the grasps of the goal when a map arrives. At most
-  /// 2^20 voxels: a 76-byte message asks for 16.7 M, and 2^20 single voxels that merge into no
-  /// box take 180 MB and about a second to build (test_daemon_abuse.cpp).
+  /// 2^20 voxels, so that the worst map within the limit builds in about a second.
   ObstacleMapOptions maps = [] {
     ObstacleMapOptions o;
     o.max_voxels = 1u << 20;
     return o;
   }();
   /// m: a plan is published only if its verified obstacle clearance is at least
-  /// ocp.obstacle_margin minus this. The OCP keeps the margin at the knots; between them the
-  /// spheres cut corners by up to 2 mm (measured, the room scenarios).
+  /// ocp.obstacle_margin minus this: the OCP keeps the margin at the knots, and between them the
+  /// spheres cut corners.
   double obstacle_tolerance = 0.002;
   /// The wall time a map replan may take, as a multiple of the last cold solve's (within
   /// [period, cold_time_limit]): its plan starts that much later, so a larger budget solves more
