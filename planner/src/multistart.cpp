@@ -50,11 +50,8 @@ MultiStartResult solve_multistart(const OcpProblem& problem, const OcpSettings& 
   seeds.insert(seeds.end(), defaults.begin(), defaults.end());
   const bool torques = settings.model == DynamicsModel::kForwardDynamics;
   const PlanCheck verified = [&](const OcpSolver&, const OcpSolution& s) {
-    std::string words;
-    for (const VerificationFailure& f : verification_failures(
-             problem, settings, verify(problem, s, options.resample, torques), options.tolerances))
-      words += (words.empty() ? "" : "; ") + f.words;
-    return words;
+    return verification_failure(problem, settings, verify(problem, s, options.resample, torques),
+                                options.tolerances);
   };
   const int threads = std::min<int>(options.threads, static_cast<int>(seeds.size()));
   OcpSolver best(settings);

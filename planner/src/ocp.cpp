@@ -282,9 +282,6 @@ struct OcpSolver::Impl {
     solution.message = why;
   }
 
-  bool cut_off() const {
-    return cutoff && std::chrono::steady_clock::now().time_since_epoch().count() >= cutoff->load();
-  }
   bool fd() const { return settings.model == DynamicsModel::kForwardDynamics; }
   bool hs() const { return settings.transcription == Transcription::kHermiteSimpson; }
 
@@ -304,7 +301,7 @@ struct OcpSolver::Impl {
     solution.status = solved ? OcpStatus::kSolved : OcpStatus::kSolverFailed;
     if (status == Ipopt::User_Requested_Stop)
       solution.message = stop && stop->load() ? "stopped (the planner is stopping)"
-                         : cut_off()          ? "cut off (the search had its plan)"
+                         : nlp->cut_off()     ? "cut off (the search had its plan)"
                                               : "out of time (Ipopt stopped at the deadline)";
     else if (!solved)
       solution.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
@@ -383,8 +380,8 @@ OcpSolution OcpSolver::solve(const OcpProblem& problem, double time_budget) {
   solution.guess = std::make_shared<const OcpSolution>(s.nlp->trajectory(guess.data()));
   if (solution.status == OcpStatus::kSolved) s.verify_and_refine(solution, start);
   // A failure is said as unreachable when no collision-free configuration at the targets is
-  // found at all: no solver could do better.
-  if (solution.status == OcpStatus::kSolverFailed) {
+  // found at all: no solver could do better. Not for a guess cut off: its search has a plan.
+  if (solution.status == OcpStatus::kSolverFailed && !s.nlp->cut_off()) {
     const std::string why = unreachable_reason(s.problem, s.settings);
     if (!why.empty()) {
       solution.status = OcpStatus::kUnreachable;

@@ -309,9 +309,7 @@ bool CollocationNlp::intermediate_callback(Ipopt::AlgorithmMode, Index iteration
                                            Number inf_pr, Number inf_du, Number mu, Number, Number,
                                            Number, Number, Index, const Ipopt::IpoptData*,
                                            Ipopt::IpoptCalculatedQuantities*) {
-  const auto now = std::chrono::steady_clock::now();
-  if (now >= deadline || (stop && stop->load()) ||
-      (cutoff && now.time_since_epoch().count() >= cutoff->load()))
+  if (std::chrono::steady_clock::now() >= deadline || (stop && stop->load()) || cut_off())
     return false;
   // A stall: the optimality error max(inf_pr, inf_du, mu) has not halved in stall_window
   // iterations (Tandem's LDL^T ran 500 and 3000 iterations next to a cooperative optimum where

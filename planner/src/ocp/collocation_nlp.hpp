@@ -52,6 +52,10 @@ class CollocationNlp : public Ipopt::TNLP {
   /// And at the first iteration after this steady-clock time (ticks), if not null
   /// (OcpSolver::set_cutoff).
   const std::atomic<std::int64_t>* cutoff = nullptr;
+  /// The cutoff has passed.
+  bool cut_off() const {
+    return cutoff && std::chrono::steady_clock::now().time_since_epoch().count() >= cutoff->load();
+  }
   /// Every term's writes are compared with its declaration (Entries); on in debug builds.
   bool check_terms = kCheckTerms;
 
